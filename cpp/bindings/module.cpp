@@ -1,0 +1,14 @@
+// nanobind module vibrobed._engine: thin layer; each export_*.cpp registers one concept.
+#include <nanobind/nanobind.h>
+
+#include "vibrobed/version.hpp"
+
+namespace nb = nanobind;
+
+void export_roots(nb::module_& m);
+
+NB_MODULE(_engine, m) {
+  m.doc() = "vibrobed C++ event-driven engine";
+  m.def("version", &vibrobed::engine_version, "Version of the C++ engine.");
+  export_roots(m);
+}

@@ -1,0 +1,14 @@
+"""vibrobed: vibro-fluidised granular beds.
+
+Kinetic theory of the dense bed (Sunthar & Kumaran), an event-driven hard-disk engine
+(C++17 core, `vibrobed._engine`), and the pipeline reproducing the paper's figures.
+"""
+
+from importlib.metadata import PackageNotFoundError, version as _pkg_version
+
+try:
+    __version__ = _pkg_version("vibrobed")
+except PackageNotFoundError:  # running from a source tree that was not installed
+    __version__ = "0.0.0+unknown"
+
+__all__ = ["__version__"]

@@ -1,0 +1,3 @@
+from vibrobed.cli import main
+
+main()
