@@ -1,0 +1,126 @@
+"""Validation of the theory's inputs: every error names the parameter and the allowed range."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .closures import CLOSURES
+
+#: <U^2> / U0^2 of each floor waveform (velocity amplitude U0).  Both sawtooths move the floor at
+#: speed U0 at all times (the asymmetric one returns instantly), so <U^2> = U0^2; a sine has U0^2/2.
+DRIVES: dict[str, float] = {
+    "symmetric-sawtooth": 1.0,
+    "asymmetric-sawtooth": 1.0,
+    "sine": 0.5,
+}
+MODELS = ("dense", "dilute")
+
+
+class TheoryInputError(ValueError):
+    """A parameter of the theory is outside its allowed range."""
+
+
+def _as_array(name: str, value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TheoryInputError(f"{name} must be a real number (or an array of them), got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise TheoryInputError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def _first_bad(arr: np.ndarray, bad: np.ndarray):
+    return arr.flat[int(np.flatnonzero(bad)[0])] if arr.ndim else float(arr)
+
+
+def positive(name: str, value, what: str) -> np.ndarray:
+    arr = _as_array(name, value)
+    bad = arr <= 0.0
+    if np.any(bad):
+        raise TheoryInputError(f"{name} ({what}) must be > 0, got {_first_bad(arr, bad)!r}")
+    return arr
+
+
+def restitution(value) -> np.ndarray:
+    arr = _as_array("e", value)
+    bad = (arr <= 0.0) | (arr > 1.0)
+    if np.any(bad):
+        raise TheoryInputError(f"e (coefficient of restitution) must be in (0, 1], got {_first_bad(arr, bad)!r}")
+    return arr
+
+
+def choice(name: str, value, allowed) -> str:
+    if value not in allowed:
+        raise TheoryInputError(f"{name} must be one of {sorted(allowed)}, got {value!r}")
+    return value
+
+
+def mean_square_floor_velocity(U0, U2, drive: str) -> tuple[np.ndarray, np.ndarray]:
+    """(U0, <U^2>) from exactly one of U0 (with the drive's waveform factor) or an explicit U2.
+
+    With an explicit U2 the amplitude U0 = sqrt(U2 / factor) of the named drive is reported, so
+    that epsilon = U0^2 / T0 keeps its meaning.
+    """
+    factor = DRIVES[choice("drive", drive, DRIVES)]
+    if (U0 is None) == (U2 is None):
+        raise TheoryInputError(
+            "give exactly one of U0 (floor velocity amplitude, > 0) or U2 (mean square floor velocity <U^2>, > 0)"
+        )
+    if U0 is not None:
+        u0 = _as_array("U0", U0)
+        if np.any(u0 < 0):
+            raise TheoryInputError(f"U0 (floor velocity amplitude) must be > 0, got {_first_bad(u0, u0 < 0)!r}")
+        u0 = positive("U0", u0, "floor velocity amplitude; U0 = 0 puts no energy into the bed")
+        return u0, factor * u0**2
+    u2 = positive("U2", U2, "mean square floor velocity <U^2>")
+    return np.sqrt(u2 / factor), u2
+
+
+def drag(mu) -> np.ndarray | None:
+    """None for no drag (mu None or 0); else an array of positive drag coefficients."""
+    if mu is None:
+        return None
+    arr = _as_array("mu", mu)
+    if np.any(arr < 0):
+        raise TheoryInputError(f"mu (linear drag coefficient) must be >= 0, got {_first_bad(arr, arr < 0)!r}")
+    if np.all(arr == 0):
+        return None
+    if np.any(arr == 0):
+        raise TheoryInputError("mu (linear drag coefficient) must be > 0 everywhere in a scan, or 0/None everywhere")
+    return arr
+
+
+def dissipation_inputs(e, mu):
+    """Validate the dissipation mechanism: collisional (needs e < 1) or viscous drag (mu > 0)."""
+    mu_arr = drag(mu)
+    if e is None:
+        if mu_arr is None:
+            raise TheoryInputError("e (coefficient of restitution, in (0, 1]) is required unless mu > 0 (viscous drag)")
+        return None, mu_arr
+    e_arr = restitution(e)
+    if mu_arr is None and np.any(e_arr == 1.0):
+        raise TheoryInputError(
+            "e = 1 (elastic disks) without drag has no steady state: nothing dissipates the energy input;"
+            " use e in (0, 1) or give mu > 0"
+        )
+    return e_arr, mu_arr
+
+
+def closure_name(closure: str) -> str:
+    return choice("closure", closure, CLOSURES)
+
+
+def model_name(model: str) -> str:
+    return choice("model", model, MODELS)
+
+
+def is_scalar(*arrays) -> bool:
+    return all(a is None or np.ndim(a) == 0 for a in arrays)
+
+
+__all__ = [
+    "DRIVES",
+    "MODELS",
+    "TheoryInputError",
+]

@@ -1,0 +1,166 @@
+"""The wall area fraction nu0: the one scalar root of the theory.
+
+The hydrostatic balance dp/dz = -rho g with p(inf) = 0 gives p(0) = N g exactly, i.e.
+    nu0 Z(nu0) = pi sigma^2 N g / (4 T0),                               (1)
+so T0 is an explicit function of nu0.  Substituting (1) into S0 = D0 leaves one equation in nu0:
+
+collisional dissipation, S0 = D0:
+    Phi(nu0) = g0(nu0) nu0 f(nu0)^2 / I_D(nu0) = pi^2 sigma^3 N^2 g (1-e^2) / (8 sqrt2 <U^2>),
+    with f = nu Z and I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds   (the dissipation integral over nu);
+viscous drag, S0 = 2 mu N T0:
+    Psi(nu0) = g0(nu0) nu0 sqrt(f(nu0)) = pi mu N sigma^2 sqrt(pi sigma^2 N g / 4) / (4 sqrt(2/pi) <U^2>).
+
+Both left sides depend on the closure only and increase monotonically from 0 (Phi ~ 2 nu0,
+Psi ~ nu0^1.5 in the dilute limit) up to the closure's limiting density; a right side beyond that
+value means the bed is too cold/heavy for the closure.  The root is found by a vectorised
+Newton iteration in ln nu0 with analytic derivatives, started from a cached table of the left side
+and safeguarded by the table's bracket (bisection if a step leaves it).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from scipy.optimize import brentq
+
+from . import quadrature
+from .closures import Closure, get_closure
+
+COLLISIONAL = "collisional"
+DRAG = "drag"
+
+
+def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
+    """I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds, so that int_0^inf g0 rho^2 dz = (4/(pi sigma^2))^2 (T0/g) I_D."""
+    return quadrature.integrate(
+        lambda s: closure.g0(s) * s * closure.df(s), 0.0, nu0, log_map=closure.has_pole_at_one, order=order
+    )
+
+
+def moment_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
+    """I_h(nu0) = int_0^nu0 Z(s) f'(s) ds, so that h = (T0/g) I_h / f(nu0).
+
+    From int z rho dz = (1/g) int p dz (integration by parts with the hydrostatic balance), which
+    carries no logarithmic tail: the integrand is regular at s = 0.
+    """
+    return quadrature.integrate(
+        lambda s: closure.Z(s) * closure.df(s), 0.0, nu0, log_map=closure.has_pole_at_one, order=order
+    )
+
+
+def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DEFAULT_ORDER):
+    """(ln Phi or ln Psi, its derivative with respect to ln nu) at area fractions nu (vectorised)."""
+    nu = np.asarray(nu, dtype=float)
+    g0, dg0 = closure.g0(nu), closure.dg0(nu)
+    f, df = closure.f(nu), closure.df(nu)
+    if mechanism == COLLISIONAL:
+        ID = dissipation_integral(closure, nu, order)
+        val = np.log(g0) + np.log(nu) + 2.0 * np.log(f) - np.log(ID)
+        dval = nu * (dg0 / g0 + 2.0 * df / f - g0 * nu * df / ID) + 1.0
+    elif mechanism == DRAG:
+        val = np.log(g0) + np.log(nu) + 0.5 * np.log(f)
+        dval = nu * (dg0 / g0 + 0.5 * df / f) + 1.0
+    else:  # pragma: no cover - internal
+        raise ValueError(mechanism)
+    return val, dval
+
+
+def balance_rhs(mechanism: str, N, g, sigma, U2, e=None, mu=None):
+    """The right-hand side K (Phi = K or Psi = K), vectorised."""
+    if mechanism == COLLISIONAL:
+        return math.pi**2 * sigma**3 * N**2 * g * (1.0 - e**2) / (8.0 * math.sqrt(2.0) * U2)
+    return math.pi * mu * N * sigma**2 * np.sqrt(math.pi * sigma**2 * N * g / 4.0) / (4.0 * math.sqrt(2.0 / math.pi) * U2)
+
+
+@lru_cache(maxsize=32)
+def limit(closure_name: str, mechanism: str) -> tuple[float, str]:
+    """(nu_lim, reason): the largest wall area fraction on the physical branch of the balance.
+
+    The balance must increase with nu0 (colder bed = denser wall); it stops at the first of: the
+    maximum of nu Z (no monotone profile beyond it), the maximum of the balance itself (beyond it
+    a second, unphysical branch where stronger driving gives a colder bed), or close packing.
+    """
+    c = get_closure(closure_name)
+    if not math.isfinite(c.nu_limit):
+        return math.inf, "unbounded"
+    top = c.nu_limit
+    reason = "nu Z(nu) peaks" if c.nu_max <= top else "close packing"
+    grid = np.linspace(0.05, top, 4001)[:-1]
+    d = log_balance(c, mechanism, grid)[1]
+    neg = np.flatnonzero(d <= 0)
+    if neg.size:
+        j = neg[0]
+        top = brentq(lambda s: float(log_balance(c, mechanism, s)[1]), grid[j - 1], grid[j], xtol=1e-15, rtol=1e-15)
+        reason = "balance peaks"
+    return float(top), reason
+
+
+@lru_cache(maxsize=32)
+def _table(closure_name: str, mechanism: str) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """ln nu and ln(balance) on a grid up to the closure's limit (monotone; checked)."""
+    c = get_closure(closure_name)
+    top = limit(closure_name, mechanism)[0]
+    if not math.isfinite(top):
+        top = 1e3
+    nu = np.concatenate([np.geomspace(1e-9, 0.05, 120, endpoint=False), np.linspace(0.05, top, 600)])
+    val, _ = log_balance(c, mechanism, nu)
+    if not np.all(np.diff(val) > 0):
+        raise RuntimeError(f"balance of closure {closure_name!r} ({mechanism}) is not monotone; solver assumption broken")
+    return np.log(nu), val, top, float(val[-1])
+
+
+def limit_value(closure: Closure, mechanism: str) -> float:
+    """ln of the balance at the limiting wall density (inf for `ideal`)."""
+    if not math.isfinite(closure.nu_limit):
+        return math.inf
+    return _table(closure.name, mechanism)[3]
+
+
+def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quadrature.DEFAULT_ORDER,
+                       tol: float = 1e-14, maxiter: int = 60) -> np.ndarray:
+    """nu0 solving balance(nu0) = K (vectorised over K).  Entries with no admissible root are NaN."""
+    lnK = np.log(np.asarray(K, dtype=float))
+    lnnu, val, top, val_top = _table(closure.name, mechanism)
+    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
+    feasible = lnK <= val_top if math.isfinite(closure.nu_limit) else np.ones(lnK.shape, bool)
+
+    # Bracket from the table: val[i-1] <= lnK < val[i]; beyond its ends, use the asymptotic power laws.
+    i = np.clip(np.searchsorted(val, lnK), 1, val.size - 1)
+    lo, hi = lnnu[i - 1], lnnu[i]
+    y = lo + (hi - lo) * (lnK - val[i - 1]) / (val[i] - val[i - 1])
+    below = lnK < val[0]
+    if np.any(below):
+        y_dilute = lnnu[0] + (lnK - val[0]) / slope0
+        y = np.where(below, y_dilute, y)
+        lo = np.where(below, y_dilute - 1.0, lo)
+        hi = np.where(below, lnnu[0], hi)
+    above = lnK >= val[-1]
+    if np.any(above):  # only for the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
+        y_id = lnnu[-1] + (lnK - val[-1]) / slope0
+        y = np.where(above, y_id, y)
+        lo = np.where(above, lnnu[-1], lo)
+        hi = np.where(above, y_id + 1.0, hi)
+    y = np.where(feasible, y, np.log(0.5 * min(top, 1.0)))
+    lo = np.where(feasible, lo, y - 1.0)
+    hi = np.where(feasible, hi, y + 1.0)
+    if math.isfinite(closure.nu_limit):
+        hi = np.minimum(hi, math.log(top))
+
+    for _ in range(maxiter):
+        F, dF = log_balance(closure, mechanism, np.exp(y), order)
+        F = F - lnK
+        lo = np.where(F < 0, y, lo)
+        hi = np.where(F > 0, y, hi)
+        y_new = y - F / dF
+        bad = ~((y_new > lo) & (y_new < hi))
+        y_new = np.where(bad, 0.5 * (lo + hi), y_new)
+        done = np.abs(y_new - y) <= tol * np.maximum(1.0, np.abs(y))
+        y = y_new
+        if np.all(done | ~feasible):
+            break
+    else:
+        raise RuntimeError("wall-density iteration did not converge (report this as a bug)")
+    return np.where(feasible, np.exp(y), np.nan)
