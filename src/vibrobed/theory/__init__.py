@@ -7,10 +7,17 @@
 
 from .closures import CLOSURES, NU_CLOSE_PACKING, NU_FLUID_LIMIT, Closure, get_closure
 from .params import DRIVES, MODELS, TheoryInputError
+from .mcnamara_luding import CENTRAL, MCNAMARA_LUDING_SETS, u0_grid
 from .rest import rest_height
+from .scan import family, scan
 from .solver import InfeasibleBedError, TheorySolution, admissible_range, evaluate, solve
 
 __all__ = [
+    "CENTRAL",
+    "MCNAMARA_LUDING_SETS",
+    "family",
+    "scan",
+    "u0_grid",
     "CLOSURES",
     "DRIVES",
     "MODELS",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -21,7 +21,18 @@ NU_CLOSE_PACKING = math.pi / (2.0 * math.sqrt(3.0))
 #: Upper end of the equilibrium hard-disk fluid (liquid-hexatic transition, nu ~ 0.70).
 NU_FLUID_LIMIT = 0.70
 
-ArrayFn = Callable[[np.ndarray], np.ndarray]
+PairFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+class ClosureState(NamedTuple):
+    """Everything the solver needs at area fractions nu, from one evaluation."""
+
+    g0: np.ndarray
+    dg0: np.ndarray
+    Z: np.ndarray
+    dZ: np.ndarray
+    f: np.ndarray  # nu Z
+    df: np.ndarray  # Z + nu Z'
 
 
 @dataclass(frozen=True)
@@ -30,29 +41,41 @@ class Closure:
 
     name: str
     description: str
-    _g0: ArrayFn
-    _dg0: ArrayFn
+    _g0_dg0: PairFn  # nu -> (g0, dg0/dnu), fused so that powers of 1/(1-nu) are formed once
     ideal_gas_eos: bool = False  # True: Z = 1 (not 1 + 2 nu g0)
 
     # --- the contact value -------------------------------------------------------------------
     def g0(self, nu):
-        return self._g0(np.asarray(nu, dtype=float))
+        return self._g0_dg0(np.asarray(nu, dtype=float))[0]
 
     def dg0(self, nu):
-        return self._dg0(np.asarray(nu, dtype=float))
+        return self._g0_dg0(np.asarray(nu, dtype=float))[1]
+
+    def state(self, nu) -> ClosureState:
+        """g0, g0', Z, Z', f = nu Z and f' at nu in one pass (the solver's hot path)."""
+        nu = np.asarray(nu, dtype=float)
+        g0, dg0 = self._g0_dg0(nu)
+        if self.ideal_gas_eos:
+            Z = np.ones_like(nu)
+            dZ = np.zeros_like(nu)
+            return ClosureState(g0, dg0, Z, dZ, nu, Z)
+        Z = 1.0 + 2.0 * nu * g0
+        dZ = 2.0 * g0 + 2.0 * nu * dg0
+        return ClosureState(g0, dg0, Z, dZ, nu * Z, Z + nu * dZ)
 
     # --- equation of state p = rho T Z(nu) -----------------------------------------------------
     def Z(self, nu):
         nu = np.asarray(nu, dtype=float)
         if self.ideal_gas_eos:
             return np.ones_like(nu)
-        return 1.0 + 2.0 * nu * self._g0(nu)
+        return 1.0 + 2.0 * nu * self.g0(nu)
 
     def dZ(self, nu):
         nu = np.asarray(nu, dtype=float)
         if self.ideal_gas_eos:
             return np.zeros_like(nu)
-        return 2.0 * self._g0(nu) + 2.0 * nu * self._dg0(nu)
+        g0, dg0 = self._g0_dg0(nu)
+        return 2.0 * g0 + 2.0 * nu * dg0
 
     def f(self, nu):
         """nu Z(nu): proportional to the pressure at fixed temperature."""
@@ -102,55 +125,48 @@ def _nu_max(c: Closure) -> float:
 
 
 # --- the closures -----------------------------------------------------------------------------
-# Common part of the Verlet-Levesque family: (16 - 7 nu) / (16 (1-nu)^2) = (1 - 7nu/16)/(1-nu)^2,
-# and its derivative (25 - 7 nu) / (16 (1-nu)^3).
-def _henderson(nu):
-    return (16.0 - 7.0 * nu) / (16.0 * (1.0 - nu) ** 2)
+# Verlet-Levesque family: g0 = (16 - 7nu)/(16(1-nu)^2) - c nu^3/(1-nu)^4 with c = 1/64 (the paper's
+# printed bracket nu^3/(4(1-nu)^2)), 1/128 (Verlet & Levesque), 0 (Henderson).  Derivative:
+# (25 - 7nu)/(16(1-nu)^3) - c nu^2 (3 + nu)/(1-nu)^5.
+def _vl_family(c: float) -> PairFn:
+    def g0_dg0(nu):
+        q = 1.0 / (1.0 - nu)
+        q2 = q * q
+        g0 = (16.0 - 7.0 * nu) * (q2 / 16.0)
+        dg0 = (25.0 - 7.0 * nu) * (q2 * q / 16.0)
+        if c:
+            nu2q4 = nu * nu * q2 * q2
+            g0 = g0 - c * nu * nu2q4
+            dg0 = dg0 - c * (3.0 + nu) * nu2q4 * q
+        return g0, dg0
+
+    return g0_dg0
 
 
-def _dhenderson(nu):
-    return (25.0 - 7.0 * nu) / (16.0 * (1.0 - nu) ** 3)
+def _ideal(nu):
+    return np.ones_like(nu), np.zeros_like(nu)
 
-
-def _vl_family(c: float):
-    """g0 = (16 - 7 nu)/(16(1-nu)^2) - c nu^3/(1-nu)^4, c = 1/64 (paper) or 1/128 (Verlet-Levesque)."""
-
-    def g0(nu):
-        return _henderson(nu) - c * nu**3 / (1.0 - nu) ** 4
-
-    def dg0(nu):
-        return _dhenderson(nu) - c * nu**2 * (3.0 + nu) / (1.0 - nu) ** 5
-
-    return g0, dg0
-
-
-_paper_g0, _paper_dg0 = _vl_family(1.0 / 64.0)
-_vl_g0, _vl_dg0 = _vl_family(1.0 / 128.0)
 
 CLOSURES: dict[str, Closure] = {
     "paper": Closure(
         "paper",
         "as printed in the paper: g0 = [16 - 7nu - nu^3/(4(1-nu)^2)] / [16(1-nu)^2]",
-        _paper_g0,
-        _paper_dg0,
+        _vl_family(1.0 / 64.0),
     ),
     "verlet-levesque": Closure(
         "verlet-levesque",
         "Verlet & Levesque (1982): g0 = [16 - 7nu - nu^3/(8(1-nu)^2)] / [16(1-nu)^2]",
-        _vl_g0,
-        _vl_dg0,
+        _vl_family(1.0 / 128.0),
     ),
     "henderson": Closure(
         "henderson",
         "Henderson (1975): g0 = (1 - 7nu/16) / (1-nu)^2, Z = (1 + nu^2/8) / (1-nu)^2",
-        _henderson,
-        _dhenderson,
+        _vl_family(0.0),
     ),
     "ideal": Closure(
         "ideal",
         "ideal gas (low-density theory): Z = 1, g0 = 1",
-        lambda nu: np.ones_like(nu),
-        lambda nu: np.zeros_like(nu),
+        _ideal,
         ideal_gas_eos=True,
     ),
 }

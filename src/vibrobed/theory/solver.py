@@ -114,17 +114,18 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         feasible = np.isfinite(nu0)
         if errors == "raise" and not np.all(feasible):
             _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible)
-        f0 = c.f(nu0)
+        wall_state = c.state(nu0)
+        f0 = wall_state.f
         T0 = math.pi * sigma**2 * N * g / (4.0 * f0)  # p(0) = N g
         L = T0 / g
         rho0 = _number_density(nu0, sigma)
-        g0w = c.g0(nu0)
+        g0w = wall_state.g0
+        ID, Ih, IR = wall.bed_integrals(c, nu0, order)
         D_coll = None
         if e is not None:
-            ID = wall.dissipation_integral(c, nu0, order)
             D_coll = SQRTPI * sigma * (1.0 - e**2) * T0**1.5 * (4.0 / (math.pi * sigma**2)) ** 2 * L * ID
-        h = L * wall.moment_integral(c, nu0, order) / f0
-        R0 = _profile.tail_offset(c, nu0, order)
+        h = L * Ih / f0
+        R0 = IR + wall_state.Z - 1.0  # nu -> nu0 exp(R0 - z/L) far up (profile.py)
 
     S = 2.0 * math.sqrt(2.0 / math.pi) * np.sqrt(T0) * U2 * g0w * rho0
     D = D_coll if mu is None else 2.0 * mu * N * T0
@@ -134,14 +135,17 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         with np.errstate(divide="ignore", invalid="ignore"):
             Cpp = np.where(e < 1.0, D / ((1.0 - e) * N**2 * sigma * g * np.sqrt(T0 / 2.0)), np.nan)
     h0 = rest_height(N, sigma)
-    b = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape)  # noqa: E731
+    if shape == ():
+        b = float
+    else:
+        b = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape)  # noqa: E731
     return {
         "N": b(N), "g": b(g), "e": b(np.nan if e is None else e), "U0": b(U0), "U2": b(U2),
         "mu": b(np.nan if mu is None else mu), "sigma": b(sigma),
         "T0": b(T0), "epsilon": b(U0**2 / T0), "nu0": b(nu0), "rho0": b(rho0), "h": b(h), "h0": b(h0),
         "x": b(2.0 * (h - h0) / sigma), "S": b(S), "D": b(D), "Cpp": b(Cpp),
         "D_collisional": b(np.nan if D_coll is None else D_coll),
-        "decay_length": b(L), "tail_offset": b(R0), "feasible": np.broadcast_to(feasible, shape),
+        "decay_length": b(L), "tail_offset": b(R0), "feasible": np.broadcast_to(feasible, shape).copy(),
     }
 
 

@@ -33,36 +33,40 @@ COLLISIONAL = "collisional"
 DRAG = "drag"
 
 
-def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
-    """I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds, so that int_0^inf g0 rho^2 dz = (4/(pi sigma^2))^2 (T0/g) I_D."""
-    return quadrature.integrate(
-        lambda s: closure.g0(s) * s * closure.df(s), 0.0, nu0, log_map=closure.has_pole_at_one, order=order
-    )
+def bed_integrals(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
+    """(I_D, I_h, I_R) over s in [0, nu0] from one set of nodes (vectorised over nu0):
 
-
-def moment_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
-    """I_h(nu0) = int_0^nu0 Z(s) f'(s) ds, so that h = (T0/g) I_h / f(nu0).
-
-    From int z rho dz = (1/g) int p dz (integration by parts with the hydrostatic balance), which
-    carries no logarithmic tail: the integrand is regular at s = 0.
+    I_D = int g0 s f' ds   so that int_0^inf g0 rho^2 dz = (4/(pi sigma^2))^2 (T0/g) I_D;
+    I_h = int Z f' ds      so that h = (T0/g) I_h / f(nu0): from int z rho dz = (1/g) int p dz
+                           (integration by parts with the hydrostatic balance), no log tail;
+    I_R = int (Z-1)/s ds   the regular part of the profile integral (2 g0 for virial closures).
     """
-    return quadrature.integrate(
-        lambda s: closure.Z(s) * closure.df(s), 0.0, nu0, log_map=closure.has_pole_at_one, order=order
-    )
+    s, ds = quadrature.nodes(0.0, nu0, log_map=closure.has_pole_at_one, order=order)
+    st = closure.state(s)
+    ID = np.sum(st.g0 * s * st.df * ds, axis=-1)
+    Ih = np.sum(st.Z * st.df * ds, axis=-1)
+    IR = np.zeros_like(ID) if closure.ideal_gas_eos else np.sum(2.0 * st.g0 * ds, axis=-1)
+    return ID, Ih, IR
+
+
+def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
+    """I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds."""
+    s, ds = quadrature.nodes(0.0, nu0, log_map=closure.has_pole_at_one, order=order)
+    st = closure.state(s)
+    return np.sum(st.g0 * s * st.df * ds, axis=-1)
 
 
 def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DEFAULT_ORDER):
     """(ln Phi or ln Psi, its derivative with respect to ln nu) at area fractions nu (vectorised)."""
     nu = np.asarray(nu, dtype=float)
-    g0, dg0 = closure.g0(nu), closure.dg0(nu)
-    f, df = closure.f(nu), closure.df(nu)
+    st = closure.state(nu)
     if mechanism == COLLISIONAL:
         ID = dissipation_integral(closure, nu, order)
-        val = np.log(g0) + np.log(nu) + 2.0 * np.log(f) - np.log(ID)
-        dval = nu * (dg0 / g0 + 2.0 * df / f - g0 * nu * df / ID) + 1.0
+        val = np.log(st.g0 * nu * st.f * st.f / ID)
+        dval = nu * (st.dg0 / st.g0 + 2.0 * st.df / st.f - st.g0 * nu * st.df / ID) + 1.0
     elif mechanism == DRAG:
-        val = np.log(g0) + np.log(nu) + 0.5 * np.log(f)
-        dval = nu * (dg0 / g0 + 0.5 * df / f) + 1.0
+        val = np.log(st.g0 * nu * np.sqrt(st.f))
+        dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
     else:  # pragma: no cover - internal
         raise ValueError(mechanism)
     return val, dval
@@ -99,38 +103,51 @@ def limit(closure_name: str, mechanism: str) -> tuple[float, str]:
 
 
 @lru_cache(maxsize=32)
-def _table(closure_name: str, mechanism: str) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """ln nu and ln(balance) on a grid up to the closure's limit (monotone; checked)."""
+def _table(closure_name: str, mechanism: str):
+    """ln nu, ln(balance) and d ln(balance)/d ln nu on a grid up to the limit (monotone; checked)."""
     c = get_closure(closure_name)
     top = limit(closure_name, mechanism)[0]
     if not math.isfinite(top):
         top = 1e3
     nu = np.concatenate([np.geomspace(1e-9, 0.05, 120, endpoint=False), np.linspace(0.05, top, 600)])
-    val, _ = log_balance(c, mechanism, nu)
+    val, dval = log_balance(c, mechanism, nu)
     if not np.all(np.diff(val) > 0):
         raise RuntimeError(f"balance of closure {closure_name!r} ({mechanism}) is not monotone; solver assumption broken")
-    return np.log(nu), val, top, float(val[-1])
+    return np.log(nu), val, dval, top, float(val[-1])
 
 
 def limit_value(closure: Closure, mechanism: str) -> float:
     """ln of the balance at the limiting wall density (inf for `ideal`)."""
     if not math.isfinite(closure.nu_limit):
         return math.inf
-    return _table(closure.name, mechanism)[3]
+    return _table(closure.name, mechanism)[4]
 
 
 def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quadrature.DEFAULT_ORDER,
-                       tol: float = 1e-14, maxiter: int = 60) -> np.ndarray:
-    """nu0 solving balance(nu0) = K (vectorised over K).  Entries with no admissible root are NaN."""
-    lnK = np.log(np.asarray(K, dtype=float))
-    lnnu, val, top, val_top = _table(closure.name, mechanism)
-    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
-    feasible = lnK <= val_top if math.isfinite(closure.nu_limit) else np.ones(lnK.shape, bool)
+                       tol: float = 1e-8, maxiter: int = 60) -> np.ndarray:
+    """nu0 solving balance(nu0) = K (vectorised over K).  Entries with no admissible root are NaN.
 
-    # Bracket from the table: val[i-1] <= lnK < val[i]; beyond its ends, use the asymptotic power laws.
+    Start: cubic Hermite inverse interpolation of the table (error ~1e-9 in ln nu0); then Newton
+    steps in y = ln nu0, kept inside the table's bracket.  Iteration stops after the first step
+    smaller than tol * min(1, F'): Newton's quadratic convergence puts the error of that last
+    (applied) step near (tol)^2, i.e. at round-off.
+    """
+    lnK = np.log(np.asarray(K, dtype=float))
+    lnnu, val, dval, top, val_top = _table(closure.name, mechanism)
+    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
+    bounded = math.isfinite(closure.nu_limit)
+    feasible = lnK <= val_top if bounded else np.ones(lnK.shape, bool)
+
+    # Bracket from the table: val[i-1] <= lnK < val[i]; beyond its ends, the asymptotic power laws.
     i = np.clip(np.searchsorted(val, lnK), 1, val.size - 1)
     lo, hi = lnnu[i - 1], lnnu[i]
-    y = lo + (hi - lo) * (lnK - val[i - 1]) / (val[i] - val[i - 1])
+    v0, v1 = val[i - 1], val[i]
+    dv = v1 - v0
+    t = (lnK - v0) / dv
+    m0, m1 = dv / dval[i - 1], dv / dval[i]  # dy/dt at the ends (inverse-function slopes)
+    h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
+    y = h00 * lo + h10 * m0 + h01 * hi + h11 * m1
+    y = np.clip(y, lo, hi)
     below = lnK < val[0]
     if np.any(below):
         y_dilute = lnnu[0] + (lnK - val[0]) / slope0
@@ -138,28 +155,31 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         lo = np.where(below, y_dilute - 1.0, lo)
         hi = np.where(below, lnnu[0], hi)
     above = lnK >= val[-1]
-    if np.any(above):  # only for the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
+    if np.any(above) and not bounded:  # the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
         y_id = lnnu[-1] + (lnK - val[-1]) / slope0
         y = np.where(above, y_id, y)
         lo = np.where(above, lnnu[-1], lo)
         hi = np.where(above, y_id + 1.0, hi)
-    y = np.where(feasible, y, np.log(0.5 * min(top, 1.0)))
+    y = np.where(feasible, y, math.log(0.5 * min(top, 1.0)))  # dummy, finite values for the infeasible
     lo = np.where(feasible, lo, y - 1.0)
     hi = np.where(feasible, hi, y + 1.0)
-    if math.isfinite(closure.nu_limit):
-        hi = np.minimum(hi, math.log(top))
 
+    converged = ~feasible
     for _ in range(maxiter):
         F, dF = log_balance(closure, mechanism, np.exp(y), order)
         F = F - lnK
         lo = np.where(F < 0, y, lo)
         hi = np.where(F > 0, y, hi)
-        y_new = y - F / dF
-        bad = ~((y_new > lo) & (y_new < hi))
-        y_new = np.where(bad, 0.5 * (lo + hi), y_new)
-        done = np.abs(y_new - y) <= tol * np.maximum(1.0, np.abs(y))
-        y = y_new
-        if np.all(done | ~feasible):
+        step = F / dF
+        y_new = y - step
+        bad = ~((y_new >= lo) & (y_new <= hi))
+        if np.any(bad):
+            y_new = np.where(bad, 0.5 * (lo + hi), y_new)
+        # a converged entry is frozen: round-off noise in F must not push it around the bracket
+        now = ((np.abs(step) <= tol * np.minimum(1.0, np.abs(dF))) & ~bad) | (hi - lo <= 1e-15 * np.abs(y))
+        y = np.where(converged, y, y_new)
+        converged = converged | now
+        if np.all(converged):
             break
     else:
         raise RuntimeError("wall-density iteration did not converge (report this as a bug)")
