@@ -1,0 +1,27 @@
+"""Theory versions of the paper's figures: one module per figure, each `make(...) -> Figure`.
+
+Every `make` accepts `sim=None`: simulation points (a DataFrame or dict of arrays, with error
+columns) drawn on top of the theory once the simulation pipeline provides them.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+FIGURES = ("fig1", "fig2", "fig3", "fig4")
+
+
+def make(name: str, **kwargs):
+    """The figure `name` (one of FIGURES) as a matplotlib Figure."""
+    if name not in FIGURES:
+        raise ValueError(f"figure must be one of {list(FIGURES)}, got {name!r}")
+    return import_module(f"vibrobed.figures.{name}").make(**kwargs)
+
+
+def save(fig, path):
+    from ._common import save as _save
+
+    return _save(fig, path)
+
+
+__all__ = ["FIGURES", "make", "save"]

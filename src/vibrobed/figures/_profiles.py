@@ -1,0 +1,38 @@
+"""The density-profile figures (Figs. 1-3): nu against z/sigma, dense theory vs low-density theory."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vibrobed.theory import solve
+
+from ._common import footnote, new_figure, parameter_box, plot_points
+
+DENSE_STYLE = dict(color="C0", ls="-", lw=1.7)
+DILUTE_STYLE = dict(color="C3", ls=":", lw=1.7)
+
+
+def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float | None, title: str,
+                   box_lines: list[str], note: str, ylim_top: float | None = None):
+    dense = solve(**params, closure=closure, drive=drive)
+    dilute = solve(**params, drive=drive, model="dilute")
+    ztop = z_top if z_top is not None else max(dense.z_max, dilute.z_max) * 0.6
+    z = np.linspace(0.0, ztop, 600)
+    fig, ax = new_figure()
+    ax.plot(z / dense.sigma, dense.profile(z), label=f"present analysis (dense, closure '{closure}')", **DENSE_STYLE)
+    ax.plot(z / dense.sigma, dilute.profile(z), label="low-density theory (Kumaran 1998)", **DILUTE_STYLE)
+    plot_points(ax, sim, "z", "nu", xerr_key=None, yerr_key="nu_err", color="k")
+    ax.set_xlabel(r"$z/\sigma$")
+    ax.set_ylabel(r"area fraction $\nu$")
+    ax.set_xlim(0, ztop / dense.sigma)
+    ax.set_ylim(0, ylim_top if ylim_top is not None else 1.08 * max(dense.nu0, dilute.nu0))
+    ax.set_title(title)
+    ax.legend(loc="center right", frameon=False)
+    lines = box_lines + [
+        rf"dense: $T_0$ = {dense.T0:.4g}, $\nu_0$ = {dense.nu0:.3f}, $\epsilon$ = {dense.epsilon:.3f}",
+        rf"dilute: $T_0$ = {dilute.T0:.4g}, $\nu_0$ = {dilute.nu0:.3f}",
+    ]
+    parameter_box(ax, lines)
+    footnote(fig, note)
+    fig._vibrobed_solutions = {"dense": dense, "dilute": dilute}  # noqa: SLF001 - for summaries and tests
+    return fig
