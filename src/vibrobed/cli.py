@@ -23,5 +23,126 @@ def info() -> None:
     click.echo(json.dumps({"vibrobed": __version__, "engine": _engine.version()}))
 
 
+# --- theory, figures, reproduce (owner: theory) ------------------------------------------------
+_THEORY_ROWS = [
+    ("T0", "temperature per velocity component"),
+    ("epsilon", "U0^2 / T0"),
+    ("nu0", "area fraction at the floor (z = 0)"),
+    ("h", "centre of mass"),
+    ("h0", "centre of mass at rest (close packing)"),
+    ("x", "2 (h - h0) / sigma"),
+    ("S", "energy input per unit width"),
+    ("D", "dissipation per unit width"),
+    ("Cpp", "D / ((1-e) N^2 sigma g sqrt(T0/2))"),
+    ("decay_length", "T0 / g"),
+]
+
+
+def _theory_config(path):
+    """Parameters from a TOML file: a [theory] table, or a simulation config ([system], [physics], [drive])."""
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        raise click.ClickException("reading --config needs Python >= 3.11 (tomllib)") from None
+    with open(path, "rb") as fh:
+        data = tomllib.load(fh)
+    if "theory" in data:
+        return dict(data["theory"])
+    out = {}
+    system, physics, drive = data.get("system", {}), data.get("physics", {}), data.get("drive", {})
+    if "n_disks" in system and "width" in system:
+        out["N"] = system["n_disks"] / system["width"]
+    for key in ("sigma", "g", "e", "mu"):
+        if key in physics:
+            out[key] = physics[key]
+    if "waveform" in drive:
+        out["drive"] = drive["waveform"]
+    if "U0" in drive:
+        out["U0"] = drive["U0"]
+    return out
+
+
+@main.command()
+@click.option("--N", "N", type=float, help="disks per unit width (N sigma = number of layers)")
+@click.option("--g", "g", type=float, help="gravity")
+@click.option("--e", "e", type=float, help="coefficient of restitution, in (0, 1]")
+@click.option("--U0", "U0", type=float, help="floor velocity amplitude")
+@click.option("--U2", "U2", type=float, help="mean square floor velocity <U^2> (instead of U0)")
+@click.option("--drive", type=click.Choice(["symmetric-sawtooth", "asymmetric-sawtooth", "sine"]),
+              default=None, help="floor waveform [symmetric-sawtooth]")
+@click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default=None,
+              help="equation-of-state closure [paper]")
+@click.option("--model", type=click.Choice(["dense", "dilute"]), default=None, help="theory [dense]")
+@click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
+@click.option("--sigma", type=float, default=None, help="disk diameter [1]")
+@click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
+              help="TOML file: a [theory] table or a simulation config; options override it")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def theory(config, as_json, **options):
+    """Solve the leading-order theory of a vibro-fluidised bed (Sunthar & Kumaran)."""
+    from vibrobed.theory import InfeasibleBedError, TheoryInputError, solve
+
+    params = _theory_config(config) if config else {}
+    params.update({k: v for k, v in options.items() if v is not None})
+    for required in ("N", "g"):
+        if required not in params:
+            raise click.UsageError(f"missing --{required}")
+    try:
+        sol = solve(**params)
+    except (TheoryInputError, InfeasibleBedError) as err:
+        raise click.ClickException(str(err)) from None
+    except TypeError as err:
+        raise click.ClickException(f"bad parameter in config: {err}") from None
+    if as_json:
+        click.echo(json.dumps(sol.to_dict()))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    e_text = "-" if sol.e is None else f"{sol.e:g}"
+    mu_text = "" if sol.mu is None else f", mu = {sol.mu:g}"
+    table = Table(title=(f"{sol.model} theory, closure {sol.closure}: N = {sol.N:g}, g = {sol.g:g}, e = {e_text}, "
+                         f"U0 = {sol.U0:g} ({sol.drive}), sigma = {sol.sigma:g}{mu_text}"))
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("meaning")
+    for key, meaning in _THEORY_ROWS:
+        value = getattr(sol, key)
+        table.add_row(key, "nan" if value != value else f"{value:.10g}", meaning)
+    console = Console()
+    console.print(table)
+    for w in sol.warnings:
+        console.print(f"[yellow]warning:[/yellow] {w}")
+
+
+@main.command()
+@click.argument("name", type=click.Choice(["fig1", "fig2", "fig3", "fig4"]))
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
+              help="output file (.png, .pdf or .svg)")
+@click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default="paper",
+              show_default=True)
+def figure(name, output, closure):
+    """Draw one of the paper's figures (theory lines) into a file."""
+    from vibrobed import figures
+
+    if not output.lower().endswith((".png", ".pdf", ".svg")):
+        raise click.BadParameter("must end in .png, .pdf or .svg", param_hint="-o/--output")
+    path = figures.save(figures.make(name, closure=closure), output)
+    click.echo(str(path))
+
+
+@main.command()
+@click.option("-o", "--output", "output", default="results", show_default=True, type=click.Path(file_okay=False),
+              help="output directory")
+@click.option("--quick/--full", default=True, show_default=True, help="quick: PNG figures; full: also PDF, denser scans")
+def reproduce(output, quick):
+    """Reproduce the paper: theory figures (and later simulation points) plus a summary into a directory."""
+    from vibrobed.figures.pipeline import reproduce as run
+
+    ctx = run(output, quick=quick, progress=lambda stage: click.echo(f"[{stage}]", err=True))
+    for path in ctx.files:
+        click.echo(str(path))
+
+
 if __name__ == "__main__":
     main()

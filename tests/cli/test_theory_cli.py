@@ -1,0 +1,97 @@
+"""The `theory`, `figure` and `reproduce` commands as a user would call them."""
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from vibrobed.cli import main
+from vibrobed.theory import solve
+
+REQUIRED = {"T0", "epsilon", "nu0", "h", "h0", "x", "S", "D", "Cpp"}
+
+
+def run(*args):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def test_theory_json_has_the_interface_keys_and_the_solver_values():
+    r = run("theory", "--N", "3.2", "--g", "1", "--e", "0.95", "--U0", "1", "--json")
+    assert r.exit_code == 0, r.output
+    data = json.loads(r.output)
+    assert REQUIRED <= set(data)
+    s = solve(3.2, 1.0, 0.95, 1.0)
+    for k in REQUIRED:
+        assert data[k] == pytest.approx(getattr(s, k), rel=1e-15)
+
+
+def test_theory_options_reach_the_solver():
+    r = run("theory", "--N", "20", "--g", "20", "--U0", "5", "--mu", "0.1", "--drive", "sine", "--closure",
+            "henderson", "--json")
+    data = json.loads(r.output)
+    s = solve(20, 20, U0=5, mu=0.1, drive="sine", closure="henderson")
+    assert data["T0"] == pytest.approx(s.T0) and data["Cpp"] is None and data["closure"] == "henderson"
+    d = json.loads(run("theory", "--N", "3.2", "--g", "1", "--e", "0.95", "--U2", "0.5", "--model", "dilute",
+                       "--json").output)
+    assert d["T0"] == pytest.approx(4 * math.sqrt(2) / math.pi * 0.5 / (3.2 * (1 - 0.95**2)))
+
+
+def test_theory_table_is_readable():
+    r = run("theory", "--N", "0.65", "--g", "1", "--e", "0.95", "--U0", "1")
+    assert r.exit_code == 0
+    for word in ("T0", "nu0", "Cpp", "centre of mass", "warning"):
+        assert word in r.output
+
+
+def test_theory_reads_a_simulation_config(tmp_path):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('[system]\nkind = "bed"\nn_disks = 320\nwidth = 100.0\n[physics]\ng = 1.0\ne = 0.95\n'
+                   '[drive]\nwaveform = "sine"\nU0 = 1.0\n')
+    data = json.loads(run("theory", "--config", str(cfg), "--json").output)
+    assert data["N"] == pytest.approx(3.2) and data["T0"] == pytest.approx(solve(3.2, 1, 0.95, 1.0, drive="sine").T0)
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--N", "3.2", "--g", "1", "--e", "1.5", "--U0", "1"], "e (coefficient of restitution) must be in (0, 1]"),
+        (["--N", "3.2", "--g", "1", "--e", "0.95", "--U0", "0.1"], "coldest admissible state has T0 = 0.15"),
+        (["--N", "3.2", "--g", "1", "--e", "0.95"], "exactly one of U0"),
+        (["--g", "1", "--e", "0.95", "--U0", "1"], "missing --N"),
+        (["--N", "3.2", "--g", "1", "--e", "0.95", "--U0", "1", "--closure", "vdw"], "Invalid value for '--closure'"),
+    ],
+)
+def test_theory_errors_exit_nonzero_with_a_clear_message(args, message):
+    r = CliRunner().invoke(main, ["theory", *args])
+    assert r.exit_code != 0
+    assert message in r.output
+
+
+def test_figure_writes_png_and_pdf(tmp_path):
+    for name, ext in (("fig2", "png"), ("fig4", "pdf")):
+        out = tmp_path / f"{name}.{ext}"
+        r = run("figure", name, "-o", str(out))
+        assert r.exit_code == 0 and out.stat().st_size > 10_000
+    assert out.read_bytes()[:4] == b"%PDF"
+    bad = CliRunner().invoke(main, ["figure", "fig9", "-o", str(tmp_path / "x.png")])
+    assert bad.exit_code != 0 and "fig9" in bad.output
+    bad = CliRunner().invoke(main, ["figure", "fig1", "-o", str(tmp_path / "x.jpg")])
+    assert bad.exit_code != 0 and ".png" in bad.output
+
+
+def test_reproduce_writes_figures_and_summary(tmp_path):
+    r = run("reproduce", "-o", str(tmp_path / "out"), "--quick")
+    assert r.exit_code == 0, r.output
+    out = tmp_path / "out"
+    for f in ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "summary.json", "theory_family.csv"):
+        assert (out / f).stat().st_size > 0, f
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["profiles"]["fig2"]["dense"]["T0"] == pytest.approx(solve(**_fig2()).T0, rel=1e-15)
+    assert set(summary["family"]) == {"central", "N+", "N-", "g+", "g-", "e+", "e-"}
+
+
+def _fig2():
+    from vibrobed.figures import fig2
+
+    return fig2.parameters()
