@@ -104,16 +104,32 @@ def limit(closure_name: str, mechanism: str) -> tuple[float, str]:
 
 @lru_cache(maxsize=32)
 def _table(closure_name: str, mechanism: str):
-    """ln nu, ln(balance) and d ln(balance)/d ln nu on a grid up to the limit (monotone; checked)."""
+    """The balance tabulated up to its limit (monotone; checked), for starting the Newton iteration.
+
+    Returns y = ln nu, v = ln balance, dv = dv/dy, the limit nu_top, v_top, and, when the limit is a
+    fold (the balance peaks), the fold variable S = sqrt(v_top - v) with dy/dS: y is smooth in S
+    through the fold, where it has a square-root singularity in v.
+    """
     c = get_closure(closure_name)
-    top = limit(closure_name, mechanism)[0]
+    top, reason = limit(closure_name, mechanism)
     if not math.isfinite(top):
         top = 1e3
     nu = np.concatenate([np.geomspace(1e-9, 0.05, 120, endpoint=False), np.linspace(0.05, top, 600)])
     val, dval = log_balance(c, mechanism, nu)
     if not np.all(np.diff(val) > 0):
         raise RuntimeError(f"balance of closure {closure_name!r} ({mechanism}) is not monotone; solver assumption broken")
-    return np.log(nu), val, dval, top, float(val[-1])
+    y = np.log(nu)
+    fold = None
+    if reason == "balance peaks":
+        v_top = float(val[-1])
+        S = np.sqrt(np.maximum(v_top - val, 0.0))
+        S[-1] = 0.0
+        curv = (dval[-1] - dval[-2]) / (y[-1] - y[-2])  # v'' at the fold (< 0)
+        dydS = np.empty_like(S)
+        dydS[:-1] = -2.0 * S[:-1] / dval[:-1]
+        dydS[-1] = -1.0 / math.sqrt(-0.5 * curv)
+        fold = (S[::-1].copy(), y[::-1].copy(), dydS[::-1].copy())
+    return y, val, dval, top, float(val[-1]), fold
 
 
 def limit_value(closure: Closure, mechanism: str) -> float:
@@ -123,30 +139,38 @@ def limit_value(closure: Closure, mechanism: str) -> float:
     return _table(closure.name, mechanism)[4]
 
 
+def _hermite(x, xs, ys, ms):
+    """Cubic Hermite interpolation of increasing xs (clipped to the table)."""
+    i = np.clip(np.searchsorted(xs, x), 1, xs.size - 1)
+    x0, x1 = xs[i - 1], xs[i]
+    h = x1 - x0
+    t = (x - x0) / h
+    t2, t3 = t * t, t * t * t
+    return ((2 * t3 - 3 * t2 + 1) * ys[i - 1] + (t3 - 2 * t2 + t) * h * ms[i - 1]
+            + (-2 * t3 + 3 * t2) * ys[i] + (t3 - t2) * h * ms[i]), ys[i - 1], ys[i]
+
+
 def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quadrature.DEFAULT_ORDER,
                        tol: float = 1e-8, maxiter: int = 60) -> np.ndarray:
     """nu0 solving balance(nu0) = K (vectorised over K).  Entries with no admissible root are NaN.
 
-    Start: cubic Hermite inverse interpolation of the table (error ~1e-9 in ln nu0); then Newton
-    steps in y = ln nu0, kept inside the table's bracket.  Iteration stops after the first step
-    smaller than tol * min(1, F'): Newton's quadratic convergence puts the error of that last
-    (applied) step near (tol)^2, i.e. at round-off.
+    Newton's method in y = ln nu0 on the residual v(y) - ln K, or, for closures whose balance
+    peaks (a fold), on sqrt(v_top - ln K) - sqrt(v_top - v(y)), which stays linear through the
+    fold; started from cubic Hermite interpolation of the table (error ~1e-9) and kept inside the
+    table's bracket (bisection if a step leaves it).  Iteration stops after the first step smaller
+    than tol: quadratic convergence puts the error of that last, applied step near tol^2.
     """
     lnK = np.log(np.asarray(K, dtype=float))
-    lnnu, val, dval, top, val_top = _table(closure.name, mechanism)
+    lnnu, val, dval, top, val_top, fold = _table(closure.name, mechanism)
     slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
     bounded = math.isfinite(closure.nu_limit)
     feasible = lnK <= val_top if bounded else np.ones(lnK.shape, bool)
 
-    # Bracket from the table: val[i-1] <= lnK < val[i]; beyond its ends, the asymptotic power laws.
-    i = np.clip(np.searchsorted(val, lnK), 1, val.size - 1)
-    lo, hi = lnnu[i - 1], lnnu[i]
-    v0, v1 = val[i - 1], val[i]
-    dv = v1 - v0
-    t = (lnK - v0) / dv
-    m0, m1 = dv / dval[i - 1], dv / dval[i]  # dy/dt at the ends (inverse-function slopes)
-    h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
-    y = h00 * lo + h10 * m0 + h01 * hi + h11 * m1
+    if fold is not None:
+        s_target = np.sqrt(np.maximum(val_top - lnK, 0.0))
+        y, hi, lo = _hermite(s_target, *fold)  # S decreases with y
+    else:
+        y, lo, hi = _hermite(lnK, val, lnnu, 1.0 / dval)
     y = np.clip(y, lo, hi)
     below = lnK < val[0]
     if np.any(below):
@@ -160,23 +184,31 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         y = np.where(above, y_id, y)
         lo = np.where(above, lnnu[-1], lo)
         hi = np.where(above, y_id + 1.0, hi)
-    y = np.where(feasible, y, math.log(0.5 * min(top, 1.0)))  # dummy, finite values for the infeasible
-    lo = np.where(feasible, lo, y - 1.0)
-    hi = np.where(feasible, hi, y + 1.0)
+    if not np.all(feasible):
+        y = np.where(feasible, y, math.log(0.5 * min(top, 1.0)))  # dummy, finite values for the infeasible
+        lo = np.where(feasible, lo, y - 1.0)
+        hi = np.where(feasible, hi, y + 1.0)
 
     converged = ~feasible
     for _ in range(maxiter):
-        F, dF = log_balance(closure, mechanism, np.exp(y), order)
-        F = F - lnK
+        v, dv = log_balance(closure, mechanism, np.exp(y), order)
+        if fold is None:
+            F, dF = v - lnK, dv
+        else:
+            gap = val_top - v
+            root = np.sqrt(np.maximum(gap, 0.0))
+            F = s_target - root
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dF = np.where(gap > 0, dv / (2.0 * root), np.nan)
         lo = np.where(F < 0, y, lo)
         hi = np.where(F > 0, y, hi)
         step = F / dF
         y_new = y - step
-        bad = ~((y_new >= lo) & (y_new <= hi))
+        bad = ~((y_new >= lo) & (y_new <= hi))  # also catches NaN steps
         if np.any(bad):
             y_new = np.where(bad, 0.5 * (lo + hi), y_new)
         # a converged entry is frozen: round-off noise in F must not push it around the bracket
-        now = ((np.abs(step) <= tol * np.minimum(1.0, np.abs(dF))) & ~bad) | (hi - lo <= 1e-15 * np.abs(y))
+        now = ((np.abs(step) <= tol) & ~bad) | (hi - lo <= 1e-15 * np.abs(y))
         y = np.where(converged, y, y_new)
         converged = converged | now
         if np.all(converged):
