@@ -223,3 +223,20 @@ def test_solution_is_frozen_and_serialisable():
         s.T0 = 1.0
     d = json.loads(json.dumps(s.to_dict()))
     assert d["T0"] == s.T0 and d["mu"] is None and d["closure"] == "paper"
+
+
+@pytest.mark.parametrize("mu", [None, 0.3])
+def test_length_unit_scales_out(mu):
+    # sigma -> l sigma, N -> N/l, g -> l g, U0 -> l U0, mu fixed (a rate): T0 -> l^2 T0, heights -> l,
+    # D -> l D, and nu0, x, Cpp unchanged (dimensional analysis with a fixed time unit)
+    lam = 2.5
+    a = solve(3.2, 1.0, 0.95, 0.8, mu=mu)
+    b = solve(3.2 / lam, lam * 1.0, 0.95, lam * 0.8, sigma=lam, mu=mu)
+    assert b.T0 == pytest.approx(lam**2 * a.T0, rel=1e-12)
+    assert b.h == pytest.approx(lam * a.h, rel=1e-12) and b.h0 == pytest.approx(lam * a.h0, rel=1e-12)
+    assert b.D == pytest.approx(lam * a.D, rel=1e-12)
+    for k in ("nu0", "x", "epsilon"):
+        assert getattr(b, k) == pytest.approx(getattr(a, k), rel=1e-12), k
+    if mu is None:
+        assert b.Cpp == pytest.approx(a.Cpp, rel=1e-12)
+    assert b.profile(lam * 2.0) == pytest.approx(a.profile(2.0), rel=1e-11)

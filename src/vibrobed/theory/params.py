@@ -25,7 +25,7 @@ def _as_array(name: str, value) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise TheoryInputError(f"{name} must be a real number (or an array of them), got {value!r}") from None
-    if not np.all(np.isfinite(arr)):
+    if not (np.isfinite(arr)).all():
         raise TheoryInputError(f"{name} must be finite, got {value!r}")
     return arr
 
@@ -37,7 +37,7 @@ def _first_bad(arr: np.ndarray, bad: np.ndarray):
 def positive(name: str, value, what: str) -> np.ndarray:
     arr = _as_array(name, value)
     bad = arr <= 0.0
-    if np.any(bad):
+    if bad.any():
         raise TheoryInputError(f"{name} ({what}) must be > 0, got {_first_bad(arr, bad)!r}")
     return arr
 
@@ -45,7 +45,7 @@ def positive(name: str, value, what: str) -> np.ndarray:
 def restitution(value) -> np.ndarray:
     arr = _as_array("e", value)
     bad = (arr <= 0.0) | (arr > 1.0)
-    if np.any(bad):
+    if bad.any():
         raise TheoryInputError(f"e (coefficient of restitution) must be in (0, 1], got {_first_bad(arr, bad)!r}")
     return arr
 
@@ -69,7 +69,7 @@ def mean_square_floor_velocity(U0, U2, drive: str) -> tuple[np.ndarray, np.ndarr
         )
     if U0 is not None:
         u0 = _as_array("U0", U0)
-        if np.any(u0 < 0):
+        if (u0 < 0).any():
             raise TheoryInputError(f"U0 (floor velocity amplitude) must be > 0, got {_first_bad(u0, u0 < 0)!r}")
         u0 = positive("U0", u0, "floor velocity amplitude; U0 = 0 puts no energy into the bed")
         return u0, factor * u0**2
@@ -82,11 +82,11 @@ def drag(mu) -> np.ndarray | None:
     if mu is None:
         return None
     arr = _as_array("mu", mu)
-    if np.any(arr < 0):
+    if (arr < 0).any():
         raise TheoryInputError(f"mu (linear drag coefficient) must be >= 0, got {_first_bad(arr, arr < 0)!r}")
-    if np.all(arr == 0):
+    if (arr == 0).all():
         return None
-    if np.any(arr == 0):
+    if (arr == 0).any():
         raise TheoryInputError("mu (linear drag coefficient) must be > 0 everywhere in a scan, or 0/None everywhere")
     return arr
 
@@ -99,7 +99,7 @@ def dissipation_inputs(e, mu):
             raise TheoryInputError("e (coefficient of restitution, in (0, 1]) is required unless mu > 0 (viscous drag)")
         return None, mu_arr
     e_arr = restitution(e)
-    if mu_arr is None and np.any(e_arr == 1.0):
+    if mu_arr is None and (e_arr == 1.0).any():
         raise TheoryInputError(
             "e = 1 (elastic disks) without drag has no steady state: nothing dissipates the energy input;"
             " use e in (0, 1) or give mu > 0"

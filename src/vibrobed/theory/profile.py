@@ -59,7 +59,7 @@ def area_fraction(closure: Closure, z, nu0, decay_length, R0, *, order: int = qu
         u_new = np.where(bad, 0.5 * (lo + hi), u_new)
         done = np.abs(u_new - u) <= tol * np.maximum(1.0, u)
         u = u_new
-        if np.all(done):
+        if done.all():
             break
     else:
         raise RuntimeError("profile inversion did not converge (report this as a bug)")

@@ -51,4 +51,4 @@ def nodes(a, b, *, log_map: bool, order: int = DEFAULT_ORDER) -> tuple[np.ndarra
 def integrate(fun, a, b, *, log_map: bool, order: int = DEFAULT_ORDER) -> np.ndarray:
     """int_a^b fun(s) ds for broadcast arrays of limits (fun must be vectorised)."""
     s, ds = nodes(a, b, log_map=log_map, order=order)
-    return np.sum(fun(s) * ds, axis=-1)
+    return (fun(s) * ds).sum(axis=-1)

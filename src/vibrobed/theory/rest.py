@@ -21,7 +21,7 @@ def rest_height(N, sigma=1.0):
     """
     N = np.asarray(N, dtype=float)
     sigma = float(sigma)
-    if np.any(~np.isfinite(N)) or np.any(N <= 0):
+    if (~np.isfinite(N)).any() or (N <= 0).any():
         raise ValueError(f"N (disks per unit width) must be > 0 and finite, got {N!r}")
     if not (math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma (disk diameter) must be > 0 and finite, got {sigma!r}")

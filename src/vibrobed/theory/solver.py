@@ -112,7 +112,7 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         K = wall.balance_rhs(mech, N, g, sigma, U2, e=e, mu=mu)
         nu0 = wall.wall_area_fraction(c, mech, np.broadcast_to(K, shape), order=order)
         feasible = np.isfinite(nu0)
-        if errors == "raise" and not np.all(feasible):
+        if errors == "raise" and not feasible.all():
             _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible)
         wall_state = c.state(nu0)
         f0 = wall_state.f

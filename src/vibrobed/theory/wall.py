@@ -43,9 +43,9 @@ def bed_integrals(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
     """
     s, ds = quadrature.nodes(0.0, nu0, log_map=closure.has_pole_at_one, order=order)
     st = closure.state(s)
-    ID = np.sum(st.g0 * s * st.df * ds, axis=-1)
-    Ih = np.sum(st.Z * st.df * ds, axis=-1)
-    IR = np.zeros_like(ID) if closure.ideal_gas_eos else np.sum(2.0 * st.g0 * ds, axis=-1)
+    ID = (st.g0 * s * st.df * ds).sum(axis=-1)
+    Ih = (st.Z * st.df * ds).sum(axis=-1)
+    IR = np.zeros_like(ID) if closure.ideal_gas_eos else (2.0 * st.g0 * ds).sum(axis=-1)
     return ID, Ih, IR
 
 
@@ -53,7 +53,7 @@ def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_
     """I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds."""
     s, ds = quadrature.nodes(0.0, nu0, log_map=closure.has_pole_at_one, order=order)
     st = closure.state(s)
-    return np.sum(st.g0 * s * st.df * ds, axis=-1)
+    return (st.g0 * s * st.df * ds).sum(axis=-1)
 
 
 def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DEFAULT_ORDER):
@@ -116,7 +116,7 @@ def _table(closure_name: str, mechanism: str):
         top = 1e3
     nu = np.concatenate([np.geomspace(1e-9, 0.05, 120, endpoint=False), np.linspace(0.05, top, 600)])
     val, dval = log_balance(c, mechanism, nu)
-    if not np.all(np.diff(val) > 0):
+    if not (np.diff(val) > 0).all():
         raise RuntimeError(f"balance of closure {closure_name!r} ({mechanism}) is not monotone; solver assumption broken")
     y = np.log(nu)
     fold = None
@@ -173,18 +173,18 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         y, lo, hi = _hermite(lnK, val, lnnu, 1.0 / dval)
     y = np.clip(y, lo, hi)
     below = lnK < val[0]
-    if np.any(below):
+    if below.any():
         y_dilute = lnnu[0] + (lnK - val[0]) / slope0
         y = np.where(below, y_dilute, y)
         lo = np.where(below, y_dilute - 1.0, lo)
         hi = np.where(below, lnnu[0], hi)
     above = lnK >= val[-1]
-    if np.any(above) and not bounded:  # the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
+    if above.any() and not bounded:  # the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
         y_id = lnnu[-1] + (lnK - val[-1]) / slope0
         y = np.where(above, y_id, y)
         lo = np.where(above, lnnu[-1], lo)
         hi = np.where(above, y_id + 1.0, hi)
-    if not np.all(feasible):
+    if not feasible.all():
         y = np.where(feasible, y, math.log(0.5 * min(top, 1.0)))  # dummy, finite values for the infeasible
         lo = np.where(feasible, lo, y - 1.0)
         hi = np.where(feasible, hi, y + 1.0)
@@ -205,13 +205,13 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         step = F / dF
         y_new = y - step
         bad = ~((y_new >= lo) & (y_new <= hi))  # also catches NaN steps
-        if np.any(bad):
+        if bad.any():
             y_new = np.where(bad, 0.5 * (lo + hi), y_new)
         # a converged entry is frozen: round-off noise in F must not push it around the bracket
         now = ((np.abs(step) <= tol) & ~bad) | (hi - lo <= 1e-15 * np.abs(y))
         y = np.where(converged, y, y_new)
         converged = converged | now
-        if np.all(converged):
+        if converged.all():
             break
     else:
         raise RuntimeError("wall-density iteration did not converge (report this as a bug)")
