@@ -72,7 +72,9 @@ def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", clo
     T0_min = math.pi * sigma**2 * N * g / (4.0 * float(c.f(nu_lim)))
     # K is proportional to 1/U2: K(U2) = K(1)/U2 < K_lim  <=>  U2 > K(1)/K_lim
     U2_min = wall.balance_rhs(mech, N, g, sigma, 1.0, e=e, mu=mu) / K_lim
-    return {"nu_limit": nu_lim, "T0_min": T0_min, "U2_min": U2_min, "U0_min": np.sqrt(U2_min / factor)}
+    out = {"T0_min": T0_min, "U2_min": U2_min, "U0_min": np.sqrt(U2_min / factor)}
+    out = {k: (float(v) if np.ndim(v) == 0 else v) for k, v in out.items()}
+    return {"nu_limit": nu_lim, **out}
 
 
 def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", model="dense",
