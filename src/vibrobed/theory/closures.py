@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
 
 #: Area fraction of hexagonal (triangular) close packing of disks, pi / (2 sqrt 3).
 NU_CLOSE_PACKING = math.pi / (2.0 * math.sqrt(3.0))
@@ -109,6 +108,19 @@ class Closure:
 _NU_MAX_CACHE: dict[str, float] = {}
 
 
+def bisect_sign_change(fun, a: float, b: float) -> float:
+    """Root of fun in [a, b] (fun(a) > 0 >= fun(b)) by bisection to the last bit (no scipy import)."""
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        if m <= a or m >= b:
+            break
+        if fun(m) > 0:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
 def _nu_max(c: Closure) -> float:
     if c.ideal_gas_eos:
         return math.inf
@@ -120,7 +132,7 @@ def _nu_max(c: Closure) -> float:
             _NU_MAX_CACHE[c.name] = 1.0  # monotone up to the pole at nu = 1
         else:
             i = neg[0]
-            _NU_MAX_CACHE[c.name] = brentq(lambda s: float(c.df(s)), grid[i - 1], grid[i], xtol=1e-15, rtol=1e-15)
+            _NU_MAX_CACHE[c.name] = bisect_sign_change(lambda s: float(c.df(s)), grid[i - 1], grid[i])
     return _NU_MAX_CACHE[c.name]
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from .mcnamara_luding import MCNAMARA_LUDING_SETS, u0_grid
 from .solver import diagnostics, evaluate
@@ -13,14 +12,16 @@ COLUMNS = ["N", "g", "e", "U0", "U2", "mu", "sigma", "T0", "epsilon", "nu0", "rh
 
 
 def scan(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", model="dense",
-         mu=None, U2=None, errors="coerce", warnings=False) -> pd.DataFrame:
-    """Solve many beds at once: array arguments broadcast together (numpy rules), one row per state.
+         mu=None, U2=None, errors="coerce", warnings=False):
+    """Solve many beds at once -> pandas.DataFrame: array arguments broadcast (numpy rules), one row per state.
 
     errors="coerce" (default) marks states too cold for the closure with feasible = False and NaN
     results; errors="raise" raises InfeasibleBedError instead.  warnings=True adds a `warnings`
     column (validity diagnostics joined by '; ').  The solve is vectorised: one Newton iteration
     serves the whole table.
     """
+    import pandas as pd  # lazy: keeps `import vibrobed.theory` light
+
     st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2,
                   errors=errors)
     df = pd.DataFrame({k: np.ravel(np.atleast_1d(st[k])) for k in COLUMNS})
@@ -33,9 +34,11 @@ def scan(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closur
 
 
 def family(sets: dict | None = None, n: int = 200, *, closure: str = "paper", drive: str = "symmetric-sawtooth",
-           model: str = "dense") -> pd.DataFrame:
+           model: str = "dense"):
     """The Fig. 4 family: for each McNamara-Luding set (label -> params) n states over U0 from the
     coldest admissible bed to a dilute one.  Returns one table with a `set` column."""
+    import pandas as pd
+
     sets = MCNAMARA_LUDING_SETS if sets is None else sets
     frames = []
     for label, p in sets.items():

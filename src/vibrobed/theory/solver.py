@@ -158,7 +158,7 @@ def _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible):
     T0_min, U0_min, U2_min = pick(lim["T0_min"]), pick(lim["U0_min"]), pick(lim["U2_min"])
     nu_lim, reason = wall.limit(c.name, mech)
     what = {
-        "nu Z(nu) peaks": f"nu Z(nu) of this closure peaks there; no fluid profile exists beyond it",
+        "nu Z(nu) peaks": "nu Z(nu) of this closure peaks there; no fluid profile exists beyond it",
         "balance peaks": (
             f"the energy balance turns back there, just below the maximum of nu Z(nu) at nu = {c.nu_max:.4f}"
             " (the closure's g0 stops increasing): there is no fluid solution colder than this"

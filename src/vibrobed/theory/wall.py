@@ -24,10 +24,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from scipy.optimize import brentq
-
 from . import quadrature
-from .closures import Closure, get_closure
+from .closures import Closure, bisect_sign_change, get_closure
 
 COLLISIONAL = "collisional"
 DRAG = "drag"
@@ -97,7 +95,7 @@ def limit(closure_name: str, mechanism: str) -> tuple[float, str]:
     neg = np.flatnonzero(d <= 0)
     if neg.size:
         j = neg[0]
-        top = brentq(lambda s: float(log_balance(c, mechanism, s)[1]), grid[j - 1], grid[j], xtol=1e-15, rtol=1e-15)
+        top = bisect_sign_change(lambda s: float(log_balance(c, mechanism, s)[1]), grid[j - 1], grid[j])
         reason = "balance peaks"
     return float(top), reason
 
