@@ -35,6 +35,19 @@ def test_first_order_of_g0_is_25_over_16_close_to_exact_third_virial(name):
     assert first == pytest.approx(exact, rel=2e-3)
 
 
+@pytest.mark.parametrize("name", VIRIAL)
+def test_second_order_of_g0_and_virial_series_of_Z(name):
+    # g0 = 1 + (25/16) nu + (17/8) nu^2 + O(nu^3) for all three (they differ from O(nu^3) on), so
+    # Z = 1 + 2 nu + (25/8) nu^2 + (17/4) nu^3 + ...: against the exact hard-disk virial series
+    # 1 + 2 nu + 3.1280 nu^2 + 4.2578 nu^3 (B3/B2^2 = 4/3 - sqrt3/pi, B4/B2^3 = 0.53223).
+    c = get_closure(name)
+    nu = 1e-3
+    second = (float(c.g0(nu)) - 1.0 - 25.0 / 16.0 * nu) / nu**2
+    assert second == pytest.approx(17.0 / 8.0, abs=2e-2)
+    b3 = 4 * (4.0 / 3.0 - math.sqrt(3.0) / math.pi)
+    assert 25.0 / 8.0 == pytest.approx(b3, rel=1e-3)
+
+
 def test_henderson_equation_of_state_closed_form():
     c = get_closure("henderson")
     assert np.allclose(c.Z(NU), (1.0 + NU**2 / 8.0) / (1.0 - NU) ** 2, rtol=1e-14)

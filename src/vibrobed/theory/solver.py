@@ -66,7 +66,8 @@ def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", clo
     mech = wall.DRAG if mu is not None else wall.COLLISIONAL
     nu_lim = wall.limit(c.name, mech)[0]
     if not math.isfinite(nu_lim):
-        zero = np.zeros(np.broadcast(N, g).shape)
+        shape = np.broadcast(N, g).shape
+        zero = 0.0 if shape == () else np.zeros(shape)
         return {"nu_limit": math.inf, "T0_min": zero, "U2_min": zero, "U0_min": zero}
     K_lim = math.exp(wall.limit_value(c, mech))
     T0_min = math.pi * sigma**2 * N * g / (4.0 * float(c.f(nu_lim)))
@@ -96,6 +97,10 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         raise P.TheoryInputError(f"errors must be 'raise' or 'coerce', got {errors!r}")
     mech = wall.DRAG if mu is not None else wall.COLLISIONAL
     shape = np.broadcast(N, g, U2, *(a for a in (e, mu) if a is not None)).shape
+    if shape == ():  # one state: Python floats make the scalar arithmetic below ~10x cheaper
+        N, g, U0, U2 = float(N), float(g), float(U0), float(U2)
+        e = None if e is None else float(e)
+        mu = None if mu is None else float(mu)
 
     if model == "dilute":
         if mu is None:
@@ -113,6 +118,8 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
     else:
         K = wall.balance_rhs(mech, N, g, sigma, U2, e=e, mu=mu)
         nu0 = wall.wall_area_fraction(c, mech, np.broadcast_to(K, shape), order=order)
+        if shape == ():
+            nu0 = float(nu0)
         feasible = np.isfinite(nu0)
         if errors == "raise" and not feasible.all():
             _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible)
