@@ -1,12 +1,15 @@
 """Speed of the theory solver.  Prints one JSON object as its last line:
 
-seconds_per_solve  median wall time of one dense solve() (central set, U0 over the fluid range)
-family_seconds     median wall time of the Fig. 4 family: 7 McNamara-Luding sets x 200 U0 points
+seconds_per_solve      median wall time of one dense solve() (central set, the 200 U0 of its Fig. 4 curve)
+cpu_seconds_per_solve  the same in process CPU time (less sensitive to other jobs on a shared machine)
+family_seconds         median wall time of the Fig. 4 family: 7 McNamara-Luding sets x 200 U0 points
+load_average           1-minute load average when the benchmark started (the machine is shared)
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import statistics
 import time
@@ -16,17 +19,21 @@ import numpy as np
 from vibrobed.theory import CENTRAL, family, solve, u0_grid
 
 
-def time_solves(repeats: int = 5) -> float:
+def time_solves(repeats: int = 5) -> tuple[float, float]:
     p = {k: CENTRAL[k] for k in ("N", "g", "e")}
-    U0 = u0_grid(CENTRAL, 200)
-    solve(**p, U0=float(U0[50]))  # warm the caches (tables per closure)
-    times = []
+    U0 = [float(u) for u in u0_grid(CENTRAL, 200)]
+    solve(**p, U0=U0[50])  # warm the caches (tables per closure)
+    wall = []
     for _ in range(repeats):
         for u in U0:
             t = time.perf_counter()
-            solve(**p, U0=float(u))
-            times.append(time.perf_counter() - t)
-    return statistics.median(times)
+            solve(**p, U0=u)
+            wall.append(time.perf_counter() - t)
+    c = time.process_time()  # process_time ticks coarsely: time a whole pass
+    for u in U0:
+        solve(**p, U0=u)
+    cpu_pass = (time.process_time() - c) / len(U0)
+    return statistics.median(wall), cpu_pass
 
 
 def time_family(repeats: int = 7) -> float:
@@ -41,14 +48,17 @@ def time_family(repeats: int = 7) -> float:
 
 
 def main() -> None:
-    per_solve = time_solves()
+    load = os.getloadavg()[0]
+    per_solve, cpu_per_solve = time_solves()
     fam = time_family()
     print(f"median dense solve: {per_solve * 1e3:.3f} ms (target < 0.3 ms)")
     print(f"Fig. 4 family (7 x 200): {fam * 1e3:.1f} ms (target < 500 ms)")
     print(json.dumps({
         "benchmark": "theory",
         "seconds_per_solve": per_solve,
+        "cpu_seconds_per_solve": cpu_per_solve,
         "family_seconds": fam,
+        "load_average": load,
         "family_points": 1400,
         "numpy": np.__version__,
         "python": platform.python_version(),

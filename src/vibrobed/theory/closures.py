@@ -51,9 +51,17 @@ class Closure:
         return self._g0_dg0(np.asarray(nu, dtype=float))[1]
 
     def state(self, nu) -> ClosureState:
-        """g0, g0', Z, Z', f = nu Z and f' at nu in one pass (the solver's hot path)."""
-        nu = np.asarray(nu, dtype=float)
-        g0, dg0 = self._g0_dg0(nu)
+        """g0, g0', Z, Z', f = nu Z and f' at nu in one pass (the solver's hot path).
+
+        A Python float in gives Python floats out (the scalar solve avoids numpy overhead).
+        """
+        if type(nu) is float:
+            if self.ideal_gas_eos:
+                return ClosureState(1.0, 0.0, 1.0, 0.0, nu, 1.0)
+            g0, dg0 = self._g0_dg0(nu)
+        else:
+            nu = np.asarray(nu, dtype=float)
+            g0, dg0 = self._g0_dg0(nu)
         if self.ideal_gas_eos:
             Z = np.ones_like(nu)
             dZ = np.zeros_like(nu)

@@ -55,7 +55,10 @@ def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_
 
 
 def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DEFAULT_ORDER):
-    """(ln Phi or ln Psi, its derivative with respect to ln nu) at area fractions nu (vectorised)."""
+    """(ln Phi or ln Psi, its derivative with respect to ln nu) at area fractions nu (vectorised;
+    Python floats for a float nu)."""
+    if type(nu) is float:
+        return _log_balance_scalar(closure, mechanism, nu, order)
     nu = np.asarray(nu, dtype=float)
     st = closure.state(nu)
     if mechanism == COLLISIONAL:
@@ -67,6 +70,18 @@ def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DE
         dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
     else:  # pragma: no cover - internal
         raise ValueError(mechanism)
+    return val, dval
+
+
+def _log_balance_scalar(closure: Closure, mechanism: str, nu: float, order: int):
+    st = closure.state(nu)
+    if mechanism == COLLISIONAL:
+        ID = float(dissipation_integral(closure, nu, order))
+        val = math.log(st.g0 * nu * st.f * st.f / ID)
+        dval = nu * (st.dg0 / st.g0 + 2.0 * st.df / st.f - st.g0 * nu * st.df / ID) + 1.0
+    else:
+        val = math.log(st.g0 * nu * math.sqrt(st.f))
+        dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
     return val, dval
 
 
@@ -158,6 +173,8 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
     table's bracket (bisection if a step leaves it).  Iteration stops after the first step smaller
     than tol: quadratic convergence puts the error of that last, applied step near tol^2.
     """
+    if np.ndim(K) == 0:
+        return _wall_area_fraction_scalar(closure, mechanism, float(K), order, tol, maxiter)
     lnK = np.log(np.asarray(K, dtype=float))
     lnnu, val, dval, top, val_top, fold = _table(closure.name, mechanism)
     slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
@@ -214,3 +231,52 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
     else:
         raise RuntimeError("wall-density iteration did not converge (report this as a bug)")
     return np.where(feasible, np.exp(y), np.nan)
+
+
+def _wall_area_fraction_scalar(closure: Closure, mechanism: str, K: float, order: int, tol: float,
+                               maxiter: int) -> float:
+    """The same iteration as wall_area_fraction for one state, in Python floats (no array overhead)."""
+    lnK = math.log(K)
+    lnnu, val, dval, top, val_top, fold = _table(closure.name, mechanism)
+    bounded = math.isfinite(closure.nu_limit)
+    if bounded and lnK > val_top:
+        return math.nan
+    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5
+    if lnK < val[0]:
+        y = float(lnnu[0] + (lnK - val[0]) / slope0)
+        lo, hi = y - 1.0, float(lnnu[0])
+    elif lnK >= val[-1] and not bounded:
+        y = float(lnnu[-1] + (lnK - val[-1]) / slope0)
+        lo, hi = float(lnnu[-1]), y + 1.0
+    elif fold is not None:
+        y, hi, lo = (float(a) for a in _hermite(math.sqrt(max(val_top - lnK, 0.0)), *fold))
+    else:
+        y, lo, hi = (float(a) for a in _hermite(lnK, val, lnnu, 1.0 / dval))
+    y = min(max(y, lo), hi)
+    s_target = math.sqrt(max(val_top - lnK, 0.0)) if fold is not None else 0.0
+    for _ in range(maxiter):
+        v, dv = _log_balance_scalar(closure, mechanism, math.exp(y), order)
+        if fold is None:
+            F, dF = v - lnK, dv
+        else:
+            gap = val_top - v
+            if gap <= 0.0:  # at or past the fold: step back
+                F, dF = s_target, math.nan
+            else:
+                root = math.sqrt(gap)
+                F, dF = s_target - root, dv / (2.0 * root)
+        if F < 0:
+            lo = y
+        elif F > 0:
+            hi = y
+        step = F / dF if dF == dF and dF != 0.0 else math.nan
+        y_new = y - step
+        if not (lo <= y_new <= hi):  # also catches NaN
+            y_new = 0.5 * (lo + hi)
+            converged = hi - lo <= 1e-15 * abs(y)
+        else:
+            converged = abs(step) <= tol
+        y = y_new
+        if converged:
+            return math.exp(y)
+    raise RuntimeError("wall-density iteration did not converge (report this as a bug)")
