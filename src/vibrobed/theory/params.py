@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .closures import CLOSURES
@@ -34,7 +36,18 @@ def _first_bad(arr: np.ndarray, bad: np.ndarray):
     return arr.flat[int(np.flatnonzero(bad)[0])] if arr.ndim else float(arr)
 
 
-def positive(name: str, value, what: str) -> np.ndarray:
+def _scalar(value) -> bool:
+    return type(value) is float or type(value) is int
+
+
+def positive(name: str, value, what: str):
+    if _scalar(value):  # fast path for one state: a float
+        v = float(value)
+        if not math.isfinite(v):
+            raise TheoryInputError(f"{name} must be finite, got {value!r}")
+        if v <= 0.0:
+            raise TheoryInputError(f"{name} ({what}) must be > 0, got {v!r}")
+        return v
     arr = _as_array(name, value)
     bad = arr <= 0.0
     if bad.any():
@@ -42,7 +55,9 @@ def positive(name: str, value, what: str) -> np.ndarray:
     return arr
 
 
-def restitution(value) -> np.ndarray:
+def restitution(value):
+    if _scalar(value) and math.isfinite(value) and 0.0 < value <= 1.0:
+        return float(value)
     arr = _as_array("e", value)
     bad = (arr <= 0.0) | (arr > 1.0)
     if bad.any():
@@ -68,6 +83,9 @@ def mean_square_floor_velocity(U0, U2, drive: str) -> tuple[np.ndarray, np.ndarr
             "give exactly one of U0 (floor velocity amplitude, > 0) or U2 (mean square floor velocity <U^2>, > 0)"
         )
     if U0 is not None:
+        if _scalar(U0) and math.isfinite(U0) and U0 > 0:
+            u0 = float(U0)
+            return u0, factor * u0 * u0
         u0 = _as_array("U0", U0)
         if (u0 < 0).any():
             raise TheoryInputError(f"U0 (floor velocity amplitude) must be > 0, got {_first_bad(u0, u0 < 0)!r}")
@@ -81,6 +99,8 @@ def drag(mu) -> np.ndarray | None:
     """None for no drag (mu None or 0); else an array of positive drag coefficients."""
     if mu is None:
         return None
+    if _scalar(mu) and math.isfinite(mu) and mu > 0:
+        return float(mu)
     arr = _as_array("mu", mu)
     if (arr < 0).any():
         raise TheoryInputError(f"mu (linear drag coefficient) must be >= 0, got {_first_bad(arr, arr < 0)!r}")
@@ -99,7 +119,7 @@ def dissipation_inputs(e, mu):
             raise TheoryInputError("e (coefficient of restitution, in (0, 1]) is required unless mu > 0 (viscous drag)")
         return None, mu_arr
     e_arr = restitution(e)
-    if mu_arr is None and (e_arr == 1.0).any():
+    if mu_arr is None and np.any(e_arr == 1.0):
         raise TheoryInputError(
             "e = 1 (elastic disks) without drag has no steady state: nothing dissipates the energy input;"
             " use e in (0, 1) or give mu > 0"

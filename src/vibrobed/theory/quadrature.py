@@ -13,6 +13,7 @@ whole parameter scan at once.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -34,6 +35,11 @@ def nodes(a, b, *, log_map: bool, order: int = DEFAULT_ORDER) -> tuple[np.ndarra
     Returns (s, ds) with shape broadcast(a, b).shape + (order,); sum(ds * f(s), -1) ~ int_a^b f.
     """
     t, wt = _gauss_legendre01(order)
+    if type(b) is float and type(a) in (float, int) and a == 0 and log_map:
+        # one solve's integrals over [0, nu0]: scalar fast path (exp(-w) = 1 - s)
+        wb = -math.log1p(-b)
+        s = -np.expm1(-wb * t)
+        return s, (wb * wt) * (1.0 - s)
     a = np.asarray(a, dtype=float)[..., None]
     b = np.asarray(b, dtype=float)[..., None]
     if log_map:
