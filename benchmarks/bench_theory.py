@@ -1,7 +1,7 @@
 """Speed of the theory solver.  Prints one JSON object as its last line:
 
 seconds_per_solve      median wall time of one dense solve() (central set, the 200 U0 of its Fig. 4 curve)
-cpu_seconds_per_solve  the same in process CPU time (less sensitive to other jobs on a shared machine)
+cpu_seconds_per_solve  mean process CPU time per solve over one pass of the same 200 states
 family_seconds         median wall time of the Fig. 4 family: 7 McNamara-Luding sets x 200 U0 points
 load_average           1-minute load average when the benchmark started (the machine is shared)
 """
