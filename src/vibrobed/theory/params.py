@@ -33,7 +33,7 @@ def _as_array(name: str, value) -> np.ndarray:
 
 
 def _first_bad(arr: np.ndarray, bad: np.ndarray):
-    return arr.flat[int(np.flatnonzero(bad)[0])] if arr.ndim else float(arr)
+    return float(arr.flat[int(np.flatnonzero(bad)[0])]) if arr.ndim else float(arr)
 
 
 def _scalar(value) -> bool:
