@@ -23,5 +23,68 @@ def info() -> None:
     click.echo(json.dumps({"vibrobed": __version__, "engine": _engine.version()}))
 
 
+# ---------------------------------------------------------------- output files (io): inspect, snapshot, movie, export
+@main.command()
+@click.argument("file", type=click.Path(exists=True, dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print the description as one JSON object.")
+def inspect(file: str, as_json: bool) -> None:
+    """Summarise an H5MD output FILE: parameters, frames, time range, observables."""
+    from vibrobed.io import describe, format_description
+
+    try:
+        d = describe(file)
+    except (OSError, ValueError, KeyError) as exc:
+        raise click.ClickException(f"{file}: {exc}") from exc
+    click.echo(json.dumps(d, default=str) if as_json else format_description(d))
+
+
+@main.command()
+@click.argument("file", type=click.Path(exists=True, dir_okay=False))
+@click.option("-o", "--out", required=True, type=click.Path(dir_okay=False), help="Picture file (.png, .pdf, .svg).")
+@click.option("--frame", default=-1, show_default=True, help="Frame index (negative counts from the end).")
+@click.option("--dpi", default=150, show_default=True)
+def snapshot(file: str, out: str, frame: int, dpi: int) -> None:
+    """Draw one frame of FILE: disks coloured by speed, the floor line."""
+    from vibrobed.io.pictures import snapshot as draw
+
+    try:
+        click.echo(draw(file, out, frame=frame, dpi=dpi))
+    except (OSError, ValueError, IndexError) as exc:
+        raise click.ClickException(str(exc)) from exc
+
+
+@main.command()
+@click.argument("file", type=click.Path(exists=True, dir_okay=False))
+@click.option("-o", "--out", required=True, type=click.Path(dir_okay=False), help="Movie file (.gif, or .mp4 with ffmpeg).")
+@click.option("--fps", default=10.0, show_default=True)
+@click.option("--stride", default=1, show_default=True, help="Use every n-th frame.")
+@click.option("--max-frames", default=None, type=int, help="Stop after this many frames.")
+@click.option("--dpi", default=80, show_default=True)
+def movie(file: str, out: str, fps: float, stride: int, max_frames: int | None, dpi: int) -> None:
+    """Animate the frames of FILE."""
+    from vibrobed.io.pictures import movie as animate
+
+    try:
+        n = animate(file, out, fps=fps, stride=stride, max_frames=max_frames, dpi=dpi)
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise click.ClickException(str(exc)) from exc
+    click.echo(f"{out}: {n} frames")
+
+
+@main.command()
+@click.argument("file", type=click.Path(exists=True, dir_okay=False))
+@click.option("-o", "--out", required=True, type=click.Path(dir_okay=False), help="Output: .xyz/.extxyz or .gsd.")
+@click.option("--frame", "frames", multiple=True, type=int, help="Frame index to export (repeatable; default all).")
+def export(file: str, out: str, frames: tuple[int, ...]) -> None:
+    """Export the frames of FILE for OVITO (extended XYZ or GSD)."""
+    from vibrobed.io import export as do_export
+
+    try:
+        n = do_export(file, out, list(frames) if frames else None)
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise click.ClickException(str(exc)) from exc
+    click.echo(f"{out}: {n} frames")
+
+
 if __name__ == "__main__":
     main()

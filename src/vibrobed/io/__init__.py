@@ -1,5 +1,22 @@
-"""Output of vibrobed runs: H5MD 1.1 files, OVITO-readable exports, pictures."""
+"""Output of vibrobed runs: H5MD 1.1 files, OVITO-readable exports, pictures.
 
+Pictures (`vibrobed.io.pictures`: snapshot, movie) import matplotlib, so they are not
+imported here.
+"""
+
+from vibrobed.io.describe import describe, format_description
+from vibrobed.io.export import export, write_gsd, write_xyz
 from vibrobed.io.h5md import BOUNDARIES, Frame, H5MDReader, H5MDWriter, read_h5md
 
-__all__ = ["H5MDWriter", "H5MDReader", "Frame", "read_h5md", "BOUNDARIES"]
+__all__ = [
+    "H5MDWriter",
+    "H5MDReader",
+    "Frame",
+    "read_h5md",
+    "BOUNDARIES",
+    "describe",
+    "format_description",
+    "export",
+    "write_xyz",
+    "write_gsd",
+]

@@ -1,0 +1,155 @@
+"""Pictures of a bed: one snapshot (PNG/PDF/SVG) and movies (GIF via pillow, MP4 via ffmpeg).
+
+Disks are drawn as real circles of their radius in data units (aspect equal), coloured by
+speed, with periodic images across the x boundaries and the floor surface y_w as a line.
+Drawing uses matplotlib's object API (no pyplot state), so it is safe in libraries and tests.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from vibrobed.io.export import frame_indices
+from vibrobed.io.h5md import H5MDReader
+
+__all__ = ["draw_bed", "snapshot", "movie", "bed_figure"]
+
+
+def _with_images(x, y, radius, speed, width):
+    """Add periodic copies of disks that cross x = 0 or x = width."""
+    x = np.mod(x, width)
+    left = x < radius
+    right = x > width - radius
+    xs = np.concatenate([x, x[left] + width, x[right] - width])
+    ys = np.concatenate([y, y[left], y[right]])
+    rs = np.concatenate([radius, radius[left], radius[right]])
+    ss = np.concatenate([speed, speed[left], speed[right]])
+    return xs, ys, rs, ss
+
+
+def draw_bed(ax, position, velocity, radius, width, floor_y=None, norm=None, cmap="viridis", periodic=True):
+    """Draw disks on `ax` (circles of the given radius, coloured by |v|); returns the collection."""
+    position = np.asarray(position, dtype=float)
+    speed = np.linalg.norm(np.asarray(velocity, dtype=float), axis=1)
+    r = np.broadcast_to(np.asarray(radius, dtype=float), speed.shape)
+    if periodic:
+        x, y, r, s = _with_images(position[:, 0], position[:, 1], r, speed, width)
+    else:
+        x, y, s = position[:, 0], position[:, 1], speed
+    coll = EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=np.column_stack([x, y]),
+                             offset_transform=ax.transData, cmap=cmap, norm=norm, linewidths=0)
+    coll.set_array(s)
+    ax.add_collection(coll)
+    if floor_y is not None:
+        ax.axhline(floor_y, color="k", lw=1.2, zorder=3)
+        ax.add_patch(Rectangle((0, floor_y - 1e6), width, 1e6, color="0.85", zorder=0, lw=0))
+    ax.set_aspect("equal")
+    ax.set_xlim(0, width)
+    return coll
+
+
+def _limits(reader: H5MDReader, frames) -> tuple[float, float, float]:
+    r = float(np.max(reader.radius))
+    lo, hi, vmax = np.inf, -np.inf, 0.0
+    for i in frames:
+        f = reader.frame(i)
+        y = f.position[:, 1]
+        floor = f.floor_y if f.floor_y is not None else 0.0
+        lo = min(lo, floor - 2 * r, float(np.min(y)) - 2 * r)
+        hi = max(hi, float(np.max(y)) + 2 * r)
+        vmax = max(vmax, float(np.percentile(np.linalg.norm(f.velocity, axis=1), 99)))
+    return lo, hi, vmax if vmax > 0 else 1.0
+
+
+def bed_figure(width: float, y_range: tuple[float, float], inches: float = 10.0, dpi: int = 120):
+    """An Agg figure and axes sized so the bed keeps aspect 1 with room for a colorbar."""
+    span = y_range[1] - y_range[0]
+    h = float(np.clip(inches * span / width, 1.5, 14.0)) + 1.0
+    fig = Figure(figsize=(inches + 1.5, h), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ax.set_ylim(*y_range)
+    ax.set_xlabel("x / sigma")
+    ax.set_ylabel("y / sigma")
+    return fig, ax
+
+
+def _render(reader, i, y_range, norm, cmap, fig=None, ax=None, dpi=120):
+    f = reader.frame(i)
+    width = float(reader.edges[0])
+    if fig is None:
+        fig, ax = bed_figure(width, y_range, dpi=dpi)
+    coll = draw_bed(ax, f.position, f.velocity, reader.radius, width, f.floor_y, norm=norm, cmap=cmap,
+                    periodic=reader.boundary[0] == "periodic")
+    ax.set_ylim(*y_range)
+    ax.set_title(f"t = {f.time:.6g}   frame {f.index}   {f.position.shape[0]} disks")
+    return fig, ax, coll
+
+
+def snapshot(h5path, out, frame: int = -1, dpi: int = 150, cmap: str = "viridis") -> str:
+    """Draw one frame of an H5MD file to `out` (format from the extension: png, pdf, svg)."""
+    with H5MDReader(h5path) as r:
+        (i,) = frame_indices(r.n_frames, frame)
+        lo, hi, vmax = _limits(r, [i])
+        norm = Normalize(0.0, vmax)
+        fig, ax, coll = _render(r, i, (lo, hi), norm, cmap, dpi=dpi)
+        fig.colorbar(coll, ax=ax, label="speed |v|", shrink=0.9)
+        fig.savefig(out, dpi=dpi)
+    return os.fspath(out)
+
+
+def movie(h5path, out, fps: float = 10.0, stride: int = 1, max_frames: int | None = None, dpi: int = 80,
+          cmap: str = "viridis") -> int:
+    """Animate the frames (every `stride`-th, at most `max_frames`) to GIF or MP4; returns frames drawn.
+
+    Axes and colour scale are fixed over the movie. MP4 needs ffmpeg on PATH; GIF uses pillow.
+    """
+    from PIL import Image  # noqa: PLC0415 (pillow only needed here)
+
+    ext = os.path.splitext(os.fspath(out))[1].lower()
+    if ext not in (".gif", ".mp4"):
+        raise ValueError(f"out: movie format must be .gif or .mp4, got {ext!r}")
+    if ext == ".mp4" and shutil.which("ffmpeg") is None:
+        raise RuntimeError("MP4 needs ffmpeg on PATH (not found); write a .gif instead")
+    if not fps > 0:
+        raise ValueError(f"fps: must be > 0, got {fps}")
+    if stride < 1:
+        raise ValueError(f"stride: must be >= 1, got {stride}")
+    with H5MDReader(h5path) as r:
+        idx = frame_indices(r.n_frames)[::stride]
+        if max_frames is not None:
+            idx = idx[: int(max_frames)]
+        lo, hi, vmax = _limits(r, idx)
+        norm = Normalize(0.0, vmax)
+        fig, ax = bed_figure(float(r.edges[0]), (lo, hi), dpi=dpi)
+        images = []
+        writer = None
+        for n, i in enumerate(idx):
+            for artist in list(ax.collections) + list(ax.patches) + list(ax.lines):
+                artist.remove()
+            _, _, coll = _render(r, i, (lo, hi), norm, cmap, fig, ax)
+            if n == 0:
+                fig.colorbar(coll, ax=ax, label="speed |v|", shrink=0.9)
+            if ext == ".gif":
+                fig.canvas.draw()
+                images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).quantize(colors=255))
+            else:
+                if writer is None:
+                    from matplotlib.animation import FFMpegWriter  # noqa: PLC0415
+
+                    writer = FFMpegWriter(fps=fps)
+                    writer.setup(fig, os.fspath(out), dpi=dpi)
+                writer.grab_frame()
+        if ext == ".gif":
+            images[0].save(out, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+        elif writer is not None:
+            writer.finish()
+    return len(idx)

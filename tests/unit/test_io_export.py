@@ -1,0 +1,105 @@
+"""Extended XYZ (parsed back independently) and GSD exports of an H5MD file."""
+
+import shlex
+
+import numpy as np
+import pytest
+
+from vibrobed.io import H5MDWriter, export, write_xyz
+
+N, WIDTH = 5, 6.0
+
+
+def positions(k):
+    x = np.array([0.5, 1.7, 3.0, 4.4, 5.9]) + 0.3 * k  # the last disks cross x = width
+    y = np.array([0.5, 1.5, 0.6, 2.5, 1.0]) + 0.1 * k
+    return np.column_stack([x, y]), np.column_stack([np.arange(N) * 0.5 - k, np.ones(N) * k / 3])
+
+
+@pytest.fixture
+def h5file(tmp_path):
+    p = tmp_path / "run.h5"
+    with H5MDWriter(p, n_disks=N, width=WIDTH, radius=[0.5, 0.5, 0.4, 0.5, 0.5]) as w:
+        for k in range(3):
+            pos, vel = positions(k)
+            w.write_frame(k * 100, k * 0.125, pos, vel, floor_y=-0.01 * k)
+    return p
+
+
+def parse_extxyz(path):
+    """Minimal independent reader: returns a list of (info dict, columns dict)."""
+    frames = []
+    lines = open(path).read().splitlines()
+    i = 0
+    while i < len(lines):
+        n = int(lines[i])
+        info = dict(tok.split("=", 1) for tok in shlex.split(lines[i + 1]))
+        props = info["Properties"].split(":")
+        rows = [ln.split() for ln in lines[i + 2 : i + 2 + n]]
+        cols, c = {}, 0
+        for name, kind, width in zip(props[::3], props[1::3], props[2::3]):
+            w = int(width)
+            block = [r[c : c + w] for r in rows]
+            cols[name] = [b[0] for b in block] if kind == "S" else np.array(block, dtype=float)
+            c += w
+        assert all(len(r) == c for r in rows)
+        frames.append((info, cols))
+        i += 2 + n
+    return frames
+
+
+def test_extended_xyz_round_trip(h5file, tmp_path):
+    out = tmp_path / "bed.xyz"
+    assert write_xyz(h5file, out) == 3
+    frames = parse_extxyz(out)
+    assert len(frames) == 3
+    for k, (info, cols) in enumerate(frames):
+        assert info["Properties"].startswith("species:S:1:pos:R:3:velo:R:3")
+        assert info["pbc"] == "T F F"
+        assert float(info["Time"]) == k * 0.125 and int(info["Step"]) == 100 * k
+        lattice = np.array(info["Lattice"].split(), dtype=float).reshape(3, 3)
+        assert lattice[0, 0] == WIDTH and lattice[2, 2] == 1.0
+        assert np.count_nonzero(lattice - np.diag(np.diag(lattice))) == 0
+        origin = np.array(info["Origin"].split(), dtype=float)
+        pos, vel = positions(k)
+        np.testing.assert_array_equal(cols["pos"][:, 0], np.mod(pos[:, 0], WIDTH))
+        np.testing.assert_array_equal(cols["pos"][:, 1], pos[:, 1])
+        np.testing.assert_array_equal(cols["pos"][:, 2], 0.0)
+        np.testing.assert_array_equal(cols["velo"][:, :2], vel)
+        np.testing.assert_array_equal(cols["radius"][:, 0], [0.5, 0.5, 0.4, 0.5, 0.5])
+        assert cols["species"] == ["A"] * N
+        # every disk lies inside the (fixed) cell, which also contains the floor
+        assert np.all(cols["pos"][:, 1] - 0.5 >= origin[1] - 1e-12)
+        assert np.all(cols["pos"][:, 1] + 0.5 <= origin[1] + lattice[1, 1] + 1e-12)
+        assert origin[1] <= -0.02
+
+
+def test_frame_selection(h5file, tmp_path):
+    out = tmp_path / "last.xyz"
+    assert export(h5file, out, frames=[-1]) == 1
+    (info, _), = parse_extxyz(out)
+    assert float(info["Time"]) == 0.25
+    with pytest.raises(ValueError, match="out of range"):
+        export(h5file, out, frames=[3])
+    with pytest.raises(ValueError, match="format"):
+        export(h5file, tmp_path / "bed.pdb")
+
+
+def test_gsd_export_round_trip(h5file, tmp_path):
+    gsd_hoomd = pytest.importorskip("gsd.hoomd")
+    out = tmp_path / "bed.gsd"
+    assert export(h5file, out) == 3
+    with gsd_hoomd.open(str(out), "r") as traj:
+        assert len(traj) == 3
+        for k, snap in enumerate(traj):
+            pos, vel = positions(k)
+            assert snap.configuration.step == 100 * k and snap.configuration.dimensions == 2
+            lx, ly = snap.configuration.box[:2]
+            assert lx == WIDTH
+            x = snap.particles.position[:, 0] + WIDTH / 2
+            np.testing.assert_allclose(x, np.mod(pos[:, 0], WIDTH), atol=1e-5)
+            dy = snap.particles.position[:, 1] - pos[:, 1]
+            np.testing.assert_allclose(dy, dy[0], atol=1e-5)  # one shift for all disks
+            np.testing.assert_allclose(snap.particles.velocity[:, :2], vel, atol=1e-6)
+            np.testing.assert_allclose(snap.particles.diameter, [1, 1, 0.8, 1, 1], atol=1e-7)
+            assert np.all(np.abs(snap.particles.position[:, 1]) <= ly / 2)
