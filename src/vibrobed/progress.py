@@ -107,7 +107,7 @@ class RunProgress:
             self._task,
             completed=min(self.sim_time, self.t_end) - self.t_start,
             sim=f"{self.sim_time:.4g}",
-            rate=f"{self.events_per_second:.3g}",
+            rate=f"{self.events_per_second:,.0f}",
         )
 
     def close(self) -> None:
@@ -116,7 +116,7 @@ class RunProgress:
                 self._task,
                 completed=min(self.sim_time, self.t_end) - self.t_start,
                 sim=f"{self.sim_time:.4g}",
-                rate=f"{self.events_per_second:.3g}",
+                rate=f"{self.events_per_second:,.0f}",
             )
             self._progress.stop()
             self._progress = None

@@ -256,3 +256,27 @@ def test_elastic_bed_has_no_cpp():
     stream(acc, range(5))
     s = acc.summary()
     assert s["Cpp"] is None and s["Cpp_err"] is None and s["T"] > 0
+
+
+def test_barometric_ideal_gas_samples_recover_T_h_and_profile():
+    """Independent samples of the exact ideal-gas equilibrium in gravity (z ~ Exp(T/g), v ~ N(0, T)):
+    the accumulator must return T, h = T/g, nu_centre(z) = (pi/4) N g/T exp(-g z/T) and its nu0,
+    each within a few of its own error bars."""
+    rng = np.random.default_rng(12)
+    n, width, g, T = 400, 100.0, 2.0, 1.5
+    ell = T / g
+    acc = BedAccumulator(n, width, 1.0, g, 0.9, 1.0, z_edges=np.arange(0.0, 8.0, 0.1), n_blocks=10)
+    zero = dict.fromkeys(RATES, 0.0)
+    for k in range(201):
+        acc.add_sample(float(k), rng.exponential(ell, n), rng.normal(0.0, math.sqrt(T), (n, 2)), zero)
+    s = acc.summary()
+    for key, exact in (("T", T), ("Tx", T), ("Ty", T), ("h", ell), ("nu0", math.pi / 4 * (n / width) / ell)):
+        assert abs(s[key] - exact) < 4 * s[f"{key}_err"], (key, s[key], exact, s[f"{key}_err"])
+        assert s[f"{key}_err"] < 0.05 * exact
+    p = acc.profiles()
+    lo, hi = p["z_edges"][:-1], p["z_edges"][1:]
+    expected = math.pi / 4 * (n / width) * (np.exp(-lo / ell) - np.exp(-hi / ell)) / (hi - lo)
+    ok = p["z"] < 3.0  # well-populated bins
+    pull = (p["nu_centre"][ok] - expected[ok]) / p["nu_centre_err"][ok]
+    assert np.all(np.abs(pull) < 5) and abs(np.mean(pull)) < 0.5
+    np.testing.assert_allclose(p["T"][ok], T, rtol=0.1)
