@@ -280,3 +280,12 @@ def test_barometric_ideal_gas_samples_recover_T_h_and_profile():
     pull = (p["nu_centre"][ok] - expected[ok]) / p["nu_centre_err"][ok]
     assert np.all(np.abs(pull) < 5) and abs(np.mean(pull)) < 0.5
     np.testing.assert_allclose(p["T"][ok], T, rtol=0.1)
+
+
+def test_default_z_edges_cover_the_lowest_disk_and_include_zero():
+    from vibrobed.analysis import default_z_edges
+
+    e = default_z_edges(1.0, 10.0, amplitude=0.01)
+    assert e[0] <= -0.51 < e[1] and e[-1] >= 10.0
+    np.testing.assert_allclose(np.diff(e), 0.05)
+    assert np.min(np.abs(e)) < 1e-12

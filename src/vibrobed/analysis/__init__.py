@@ -9,6 +9,7 @@ from vibrobed.analysis.bed import (
     REQUIRED_COUNTERS,
     BedAccumulator,
     cpp_normalisation,
+    default_z_edges,
     rest_height,
 )
 from vibrobed.analysis.blocking import BlockingResult, block_average, blocking_levels, flyvbjerg_petersen
@@ -29,6 +30,7 @@ __all__ = [
     "OPTIONAL_COUNTERS",
     "rest_height",
     "cpp_normalisation",
+    "default_z_edges",
     "block_average",
     "blocking_levels",
     "flyvbjerg_petersen",

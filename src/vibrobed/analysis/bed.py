@@ -28,7 +28,14 @@ from vibrobed.analysis.profiles import (
     velocity_moments_in_bins,
 )
 
-__all__ = ["BedAccumulator", "REQUIRED_COUNTERS", "OPTIONAL_COUNTERS", "rest_height", "cpp_normalisation"]
+__all__ = [
+    "BedAccumulator",
+    "REQUIRED_COUNTERS",
+    "OPTIONAL_COUNTERS",
+    "rest_height",
+    "cpp_normalisation",
+    "default_z_edges",
+]
 
 REQUIRED_COUNTERS = (
     "pair_collisions",
@@ -67,6 +74,20 @@ def rest_height(N: float, sigma: float) -> float:
     except ImportError:
         return _rest_height(N, sigma)
     return float(theory_rest_height(N, sigma))
+
+
+def default_z_edges(sigma: float, z_max: float, amplitude: float = 0.0, dz: float | None = None) -> np.ndarray:
+    """Profile bins of width dz (default sigma/20) from the lowest disk edge to z_max.
+
+    The lowest point a disk can reach is z = -sigma/2 - amplitude (the floor moves down by the
+    amplitude); the first edge is that value rounded down to a multiple of dz, so z = 0 is an edge.
+    """
+    dz = sigma / 20.0 if dz is None else float(dz)
+    if not (dz > 0 and z_max > 0):
+        raise ValueError(f"dz and z_max: must be > 0, got dz={dz}, z_max={z_max}")
+    k_lo = math.floor((-0.5 * sigma - abs(amplitude)) / dz + 1e-9)
+    k_hi = math.ceil(z_max / dz - 1e-9)
+    return np.arange(k_lo, k_hi + 1) * dz
 
 
 def cpp_normalisation(N: float, sigma: float, g: float, e: float, T):
