@@ -4,6 +4,7 @@ Pictures (`vibrobed.io.pictures`: snapshot, movie) import matplotlib, so they ar
 imported here.
 """
 
+from vibrobed.io.checkpoint import load_checkpoint, save_checkpoint
 from vibrobed.io.describe import describe, format_description
 from vibrobed.io.export import export, write_gsd, write_xyz
 from vibrobed.io.h5md import BOUNDARIES, Frame, H5MDReader, H5MDWriter, read_h5md
@@ -19,4 +20,6 @@ __all__ = [
     "export",
     "write_xyz",
     "write_gsd",
+    "save_checkpoint",
+    "load_checkpoint",
 ]
