@@ -103,3 +103,17 @@ def test_gsd_export_round_trip(h5file, tmp_path):
             np.testing.assert_allclose(snap.particles.velocity[:, :2], vel, atol=1e-6)
             np.testing.assert_allclose(snap.particles.diameter, [1, 1, 0.8, 1, 1], atol=1e-7)
             assert np.all(np.abs(snap.particles.position[:, 1]) <= ly / 2)
+
+
+def test_ase_reads_the_extended_xyz(h5file, tmp_path):
+    ase_io = pytest.importorskip("ase.io")
+    out = tmp_path / "bed.xyz"
+    write_xyz(h5file, out, species="H")
+    frames = ase_io.read(str(out), index=":")
+    assert len(frames) == 3
+    pos, vel = positions(2)
+    atoms = frames[2]
+    assert list(atoms.pbc) == [True, False, False] and atoms.cell.lengths()[0] == WIDTH
+    np.testing.assert_array_equal(atoms.positions[:, 1], pos[:, 1])
+    np.testing.assert_array_equal(atoms.arrays["velo"][:, :2], vel)
+    assert atoms.info["Time"] == 0.25

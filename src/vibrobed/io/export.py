@@ -44,13 +44,16 @@ def _cell(reader: H5MDReader, frames: list[int]) -> tuple[float, float, float]:
     return width, lo, hi - lo
 
 
-def write_xyz(h5path, out, frames=None) -> int:
+def write_xyz(h5path, out, frames=None, species: str = "A") -> int:
     """Write frames of an H5MD file as extended XYZ; returns the number of frames written.
 
     One block per frame: the disk count, then a comment line with
     Lattice (3 x 3 cell, z extent 1), Origin, Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1,
     Time, Step and pbc; z = 0 for every disk. x is wrapped into [0, width).
+    `species` names the particle type (OVITO takes any name; ASE needs an element symbol).
     """
+    if not species or any(c.isspace() for c in species):
+        raise ValueError(f"species: need a non-empty name without spaces, got {species!r}")
     with H5MDReader(h5path) as r:
         idx = frame_indices(r.n_frames, frames)
         width, y0, height = _cell(r, idx)
@@ -70,7 +73,7 @@ def write_xyz(h5path, out, frames=None) -> int:
                 x = np.mod(f.position[:, 0], width)
                 rows = np.column_stack([x, f.position[:, 1], np.zeros(n), f.velocity, np.zeros(n), radius])
                 # repr round-trips every float64 exactly
-                fh.writelines("A " + " ".join(repr(float(v)) for v in row) + "\n" for row in rows)
+                fh.writelines(species + " " + " ".join(repr(float(v)) for v in row) + "\n" for row in rows)
         return len(idx)
 
 
