@@ -43,12 +43,13 @@ def inspect(file: str, as_json: bool) -> None:
 @click.option("-o", "--out", required=True, type=click.Path(dir_okay=False), help="Picture file (.png, .pdf, .svg).")
 @click.option("--frame", default=-1, show_default=True, help="Frame index (negative counts from the end).")
 @click.option("--dpi", default=150, show_default=True)
-def snapshot(file: str, out: str, frame: int, dpi: int) -> None:
+@click.option("--strips", default=0, show_default=True, help="Cut a wide bed into this many stacked strips (0 = automatic).")
+def snapshot(file: str, out: str, frame: int, dpi: int, strips: int) -> None:
     """Draw one frame of FILE: disks coloured by speed, the floor line."""
     from vibrobed.io.pictures import snapshot as draw
 
     try:
-        click.echo(draw(file, out, frame=frame, dpi=dpi))
+        click.echo(draw(file, out, frame=frame, dpi=dpi, strips=strips))
     except (OSError, ValueError, IndexError) as exc:
         raise click.ClickException(str(exc)) from exc
 
@@ -60,12 +61,13 @@ def snapshot(file: str, out: str, frame: int, dpi: int) -> None:
 @click.option("--stride", default=1, show_default=True, help="Use every n-th frame.")
 @click.option("--max-frames", default=None, type=int, help="Stop after this many frames.")
 @click.option("--dpi", default=80, show_default=True)
-def movie(file: str, out: str, fps: float, stride: int, max_frames: int | None, dpi: int) -> None:
+@click.option("--strips", default=0, show_default=True, help="Cut a wide bed into this many stacked strips (0 = automatic).")
+def movie(file: str, out: str, fps: float, stride: int, max_frames: int | None, dpi: int, strips: int) -> None:
     """Animate the frames of FILE."""
     from vibrobed.io.pictures import movie as animate
 
     try:
-        n = animate(file, out, fps=fps, stride=stride, max_frames=max_frames, dpi=dpi)
+        n = animate(file, out, fps=fps, stride=stride, max_frames=max_frames, dpi=dpi, strips=strips)
     except (OSError, ValueError, RuntimeError) as exc:
         raise click.ClickException(str(exc)) from exc
     click.echo(f"{out}: {n} frames")

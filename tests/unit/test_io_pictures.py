@@ -106,3 +106,27 @@ def test_movie_gif_has_every_frame(h5file, tmp_path):
 def test_mp4_without_ffmpeg_is_a_clear_error(h5file, tmp_path):
     with pytest.raises(RuntimeError, match="ffmpeg"):
         movie(h5file, tmp_path / "bed.mp4")
+
+
+def test_wide_beds_are_cut_into_strips(tmp_path):
+    from vibrobed.io.pictures import auto_strips, bed_figure
+
+    assert auto_strips(40.0, 10.0) == 1
+    assert auto_strips(1000.0, 25.0) == 4  # 1000 / (12 * 25) -> 4 strips
+    assert auto_strips(1e6, 1.0) == 12
+    fig, axes = bed_figure(1000.0, (-1.0, 24.0), strips=4)
+    assert [ax.get_xlim() for ax in axes] == [(0, 250), (250, 500), (500, 750), (750, 1000)]
+    # a disk on the boundary of two strips shows half in each: the area is conserved
+    fig = Figure(figsize=(4, 8), dpi=PX)
+    FigureCanvasAgg(fig)
+    ax1 = fig.add_axes([0, 0.5, 1, 0.5])
+    ax2 = fig.add_axes([0, 0, 1, 0.5])
+    for k, ax in enumerate((ax1, ax2)):
+        ax.set_axis_off()
+        draw_bed(ax, np.array([[4.0, 2.0]]), np.zeros((1, 2)), 0.5, 8.0, xlim=(4.0 * k, 4.0 * (k + 1)))
+        ax.set_ylim(0, 4)
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(int)
+    assert disk_pixels(img) == pytest.approx(np.pi * 0.25 * PX**2, rel=0.03)
+    with pytest.raises(ValueError, match="strips"):
+        bed_figure(10.0, (0.0, 1.0), strips=0)
