@@ -72,6 +72,7 @@ def test_summary_means_rates_and_block_errors_are_exact():
     assert s["D"] == pytest.approx(D, rel=1e-13)
     assert s["floor_loss"] == pytest.approx((0.25 * duration + wig) / duration / WIDTH, rel=1e-12)
     assert s["collisions"] == 40 * duration and s["floor_collisions"] == 10 * duration
+    assert s["collisions_by_kind"] == {"pair": 40 * duration, "floor": 10 * duration}
     assert s["collision_rate"] == pytest.approx(2 * 40.0 / N_DISKS)
     Nn = N_DISKS / WIDTH
     assert s["Cpp"] == pytest.approx(D / ((1 - E) * Nn**2 * SIGMA * G * math.sqrt(T / 2)), rel=1e-13)
@@ -126,6 +127,18 @@ def test_drag_counter_gives_D_drag_and_enters_balance():
     assert s["energy_balance"] == pytest.approx(0.0, abs=1e-14)
     with pytest.raises(ValueError, match="energy_lost_drag"):
         acc.add_sample(9.0, z, v, dict.fromkeys(RATES, 0.0))
+
+
+def test_lid_counters_are_reported_and_balanced():
+    acc = make(n_blocks=2)
+    z, v, *_ = configuration(0)
+    for k in range(5):
+        c = dict.fromkeys(RATES, 0.0)
+        c.update(energy_in_floor=3.0 * k, energy_lost_lid=1.0 * k, energy_lost_pairs=2.0 * k, lid_collisions=7.0 * k)
+        acc.add_sample(float(k), z, v, c)
+    s = acc.summary()
+    assert s["lid_loss"] == pytest.approx(1.0 / WIDTH) and s["collisions_by_kind"]["lid"] == 28
+    assert s["energy_balance"] == pytest.approx(0.0, abs=1e-14)
 
 
 def test_measure_from_excludes_equilibration_but_keeps_time_series():

@@ -110,3 +110,26 @@ def test_global_temperature_centre_of_mass_energy():
     assert temperature(v) == pytest.approx(1.25, rel=1e-14)
     assert centre_of_mass([0.0, 1.0, 5.0]) == 2.0
     assert bed_energy([1.0, 2.0], [[1.0, 0.0], [0.0, 2.0]], g=2.0) == pytest.approx(0.5 + 2.0 + 6.0)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    ys=st.lists(st.floats(-3.0, 3.0), min_size=1, max_size=20),
+    r=st.floats(0.05, 1.5),
+    cuts=st.lists(st.floats(-2.0, 2.0), min_size=1, max_size=12, unique=True),
+)
+def test_area_between_any_edges_equals_difference_of_segment_areas(ys, r, cuts):
+    """For every disk, the area in [a, b) is A(b - y) - A(a - y) with A the textbook cap area."""
+    edges = np.sort(np.r_[cuts, -2.5, 2.5])
+    edges = edges[np.r_[True, np.diff(edges) > 1e-9]]
+
+    def below(s):  # area of the disk below offset s, from the cap formula
+        s = np.clip(s, -r, r)
+        return np.where(s < 0, cap_area(r, r + s), np.pi * r * r - cap_area(r, r - s))
+
+    y = np.array(ys)
+    expected = sum(below(edges[1:] - yi) - below(edges[:-1] - yi) for yi in y)
+    np.testing.assert_allclose(disk_area_in_bins(y, r, edges), expected, atol=1e-12 * len(ys))

@@ -44,7 +44,7 @@ REQUIRED_COUNTERS = (
     "energy_lost_pairs",
     "energy_lost_floor",  # (1 - e_w^2)/2 (v_n - U)^2 per floor collision; 0 when e_w = 1
 )
-OPTIONAL_COUNTERS = ("energy_lost_drag",)
+OPTIONAL_COUNTERS = ("energy_lost_drag", "lid_collisions", "energy_lost_lid")
 
 _STATE_VERSION = 1
 # rows of the profile moments array per chunk
@@ -371,11 +371,12 @@ class BedAccumulator:
     def summary(self) -> dict:
         """Time averages over the measurement window, each with `<key>_err` (see module doc).
 
-        Keys: T, Tx, Ty, h, h0, x, D, S, floor_loss, [D_drag], Cpp, epsilon, nu0, collisions
-        (pair collisions in the window), floor_collisions, collision_rate (pair collisions per
-        disk per unit time, 2 x pairs / n_disks / time), dEdt, energy_balance
-        (S - D - floor_loss - D_drag - dEdt: exact bookkeeping, ~0 to round-off),
-        energy_balance_steady (S - D - floor_loss - D_drag: consistent with 0 in steady state),
+        Keys: T, Tx, Ty, h, h0, x, D, S, floor_loss, [D_drag], [lid_loss], Cpp, epsilon, nu0,
+        collisions (pair collisions in the window), floor_collisions, collisions_by_kind
+        ({"pair", "floor"[, "lid"]}), collision_rate (pair collisions per disk per unit time,
+        2 x pairs / n_disks / time), dEdt, energy_balance (S - D - floor_loss - D_drag - lid_loss
+        - dEdt: exact bookkeeping, ~0 to round-off), energy_balance_steady (the same without
+        dEdt: consistent with 0 in steady state),
         plus N, n_disks, t_start, t_end, duration, n_samples, n_blocks. Quantities undefined for
         the parameters (Cpp at e = 1, epsilon at T = 0) are None.
         """
@@ -412,14 +413,16 @@ class BedAccumulator:
             }
             if "energy_lost_drag" in cnt:
                 q["D_drag"] = (cnt["energy_lost_drag"][b] - cnt["energy_lost_drag"][a]) / dt / W
+            if "energy_lost_lid" in cnt:
+                q["lid_loss"] = (cnt["energy_lost_lid"][b] - cnt["energy_lost_lid"][a]) / dt / W
             q["T"] = 0.5 * (q["Tx"] + q["Ty"])
             q["x"] = 2.0 * (q["h"] - self.h0) / self.sigma
             norm = float(cpp_normalisation(self.N, self.sigma, self.g, self.e, q["T"]))
             q["Cpp"] = q["D"] / norm if norm > 0 else None
             q["epsilon"] = self.U0**2 / q["T"] if q["T"] > 0 else None
             q["collision_rate"] = 2.0 * q["pair_rate"] / self.n_disks
-            drag = q.get("D_drag", 0.0)
-            q["energy_balance_steady"] = q["S"] - q["D"] - q["floor_loss"] - drag
+            other = q.get("D_drag", 0.0) + q.get("lid_loss", 0.0)
+            q["energy_balance_steady"] = q["S"] - q["D"] - q["floor_loss"] - other
             q["energy_balance"] = q["energy_balance_steady"] - q["dEdt"]
             return q
 
@@ -444,6 +447,10 @@ class BedAccumulator:
         out["collisions_err"] = pair_err * duration
         out["floor_collisions"] = int(round(cnt["floor_collisions"][-1] - cnt["floor_collisions"][0]))
         out["floor_collisions_err"] = floor_err * duration
+        by_kind = {"pair": out["collisions"], "floor": out["floor_collisions"]}
+        if "lid_collisions" in cnt:
+            by_kind["lid"] = int(round(cnt["lid_collisions"][-1] - cnt["lid_collisions"][0]))
+        out["collisions_by_kind"] = by_kind
         out.update(
             {
                 "h0": self.h0,
