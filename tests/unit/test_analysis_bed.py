@@ -302,3 +302,16 @@ def test_default_z_edges_cover_the_lowest_disk_and_include_zero():
     assert e[0] <= -0.51 < e[1] and e[-1] >= 10.0
     np.testing.assert_allclose(np.diff(e), 0.05)
     assert np.min(np.abs(e)) < 1e-12
+
+
+def test_last_sample_holds_the_instantaneous_observables():
+    acc = make()
+    assert acc.last_time is None
+    z, v, tx, ty, h = configuration(4)
+    acc.add_sample(2.0, z, v, counters_at(2.0, 4))
+    last = acc.last_sample()
+    assert acc.last_time == 2.0 and "time" not in last
+    assert last["Tx"] == pytest.approx(tx) and last["Ty"] == pytest.approx(ty) and last["T"] == pytest.approx((tx + ty) / 2)
+    assert last["h"] == pytest.approx(h)
+    assert last["E"] == pytest.approx(0.5 * np.sum(v * v) + G * np.sum(z))
+    assert last["pair_collisions"] == counters_at(2.0, 4)["pair_collisions"]

@@ -286,12 +286,17 @@ class BedAccumulator:
         """Samples averaged so far (measured samples after the baseline)."""
         return len(self._nu0_area)
 
+    @property
+    def last_time(self) -> float | None:
+        """Time of the latest sample (None before the first)."""
+        return self._t[-1] if self._t else None
+
     def last_sample(self) -> dict:
-        """Observables of the latest sample: time, T, Tx, Ty, h, E, and the counters."""
+        """Observables of the latest sample, ready for H5MDWriter.write_observables:
+        T, Tx, Ty, h, E (kinetic + potential energy of the disks, potential g z) and the counters."""
         if not self._t:
             raise RuntimeError("no sample added yet")
         out = {
-            "time": self._t[-1],
             "T": 0.5 * (self._tx[-1] + self._ty[-1]),
             "Tx": self._tx[-1],
             "Ty": self._ty[-1],
