@@ -107,10 +107,16 @@ def test_resume_from_earlier_checkpoint_truncates_consistently(tmp_path):
     p = tmp_path / "run.h5"
     with H5MDWriter(p, n_disks=3, width=10.0) as w:
         write_frames(w, range(8))  # written up to t = 1.75, checkpoint was at t = 1.0
+        w.write_profiles({"nu": np.ones(3)})  # profiles of the later state
+    with H5MDWriter(p, mode="a") as w:
+        assert w.truncate(1.75) == 0  # nothing after the last frame: profiles stay
+    with H5MDReader(p) as r:
+        assert "nu" in r.profiles()
     with H5MDWriter(p, mode="a", resume_time=1.0) as w:
         assert w.n_frames == 5 and w.last_time() == 1.0 and w.last_time("T") == 1.0
         write_frames(w, range(5, 10))
     with H5MDReader(p) as r:
+        assert r.profiles() == {}  # stale profiles of the abandoned continuation are gone
         np.testing.assert_array_equal(r.times, 0.25 * np.arange(10))
         for name in ("T", "counts", "floor_y"):
             np.testing.assert_array_equal(r.observable(name)[1], 0.25 * np.arange(10))

@@ -73,9 +73,8 @@ def disk_area_in_bins(y, radius, edges) -> np.ndarray:
     lo = np.searchsorted(edges, y - r, side="right")
     hi = np.searchsorted(edges, y + r, side="left")
     # cumulative[e] = total disk area below edge e
-    cumulative = np.zeros(n_edges + 1)
-    np.add.at(cumulative, hi, full)  # hi == n_edges: disk above every edge, dropped below
-    cumulative = np.cumsum(cumulative)[:n_edges]
+    # hi == n_edges: the disk reaches above every edge; that slot is dropped
+    cumulative = np.cumsum(np.bincount(hi, weights=full, minlength=n_edges + 1))[:n_edges]
     k_max = int(np.max(hi - lo)) if n else 0
     if k_max > 0:
         offsets = np.arange(k_max)

@@ -269,14 +269,24 @@ class H5MDWriter:
         _set_attrs(g, {k: v for k, v in summary.items() if not isinstance(v, dict)})
         self._f.flush()
 
-    def truncate(self, time: float) -> None:
-        """Remove every frame and observable entry with time > `time` (resume from a checkpoint)."""
-        _truncate(self._f["particles/all/position"], time)
-        _truncate(self._f["particles/all/velocity"], time)
-        for name, g in self._f["observables"].items():
-            if isinstance(g, h5py.Group) and "time" in g and "value" in g:
-                _truncate(g, time)
+    def truncate(self, time: float) -> int:
+        """Remove every frame and observable entry with time > `time` (resume from a checkpoint).
+
+        If anything was removed, the profiles and summary (which then describe a later state)
+        are removed too; the resumed run writes them again. Returns the number of entries removed.
+        """
+        groups = [self._f["particles/all/position"], self._f["particles/all/velocity"]]
+        groups += [g for g in self._f["observables"].values() if isinstance(g, h5py.Group) and "value" in g]
+        removed = 0
+        for g in groups:
+            before = _length(g)
+            removed += before - _truncate(g, time)
+        if removed:
+            for name in _RESERVED:
+                if name in self._f["observables"]:
+                    del self._f["observables"][name]
         self._f.flush()
+        return removed
 
     def flush(self) -> None:
         self._f.flush()
