@@ -293,6 +293,9 @@ def test_barometric_ideal_gas_samples_recover_T_h_and_profile():
     pull = (p["nu_centre"][ok] - expected[ok]) / p["nu_centre_err"][ok]
     assert np.all(np.abs(pull) < 5) and abs(np.mean(pull)) < 0.5
     np.testing.assert_allclose(p["T"][ok], T, rtol=0.1)
+    # independent samples: the blocking check agrees with the block errors
+    for key in ("T", "h"):
+        assert 0.6 < s[f"{key}_err_fp"] / s[f"{key}_err"] < 1.6
 
 
 def test_default_z_edges_cover_the_lowest_disk_and_include_zero():

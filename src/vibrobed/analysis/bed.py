@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from vibrobed.analysis.blocking import flyvbjerg_petersen
 from vibrobed.analysis.observables import bed_energy, temperature_components
 from vibrobed.analysis.profiles import (
     bin_index,
@@ -382,7 +383,9 @@ class BedAccumulator:
         2 x pairs / n_disks / time), dEdt, energy_balance (S - D - floor_loss - D_drag - lid_loss
         - dEdt: exact bookkeeping, ~0 to round-off), energy_balance_steady (the same without
         dEdt: consistent with 0 in steady state),
-        plus N, n_disks, t_start, t_end, duration, n_samples, n_blocks. Quantities undefined for
+        T_err_fp and h_err_fp (Flyvbjerg-Petersen errors of the sample series, None below 64
+        samples: a check that the blocks are long enough), plus N, n_disks, t_start, t_end,
+        duration, n_samples, n_blocks. Quantities undefined for
         the parameters (Cpp at e = 1, epsilon at T = 0) are None.
         """
         i0 = self._first_measured
@@ -456,6 +459,10 @@ class BedAccumulator:
         if "lid_collisions" in cnt:
             by_kind["lid"] = int(round(cnt["lid_collisions"][-1] - cnt["lid_collisions"][0]))
         out["collisions_by_kind"] = by_kind
+        # Independent check of the block errors: pairwise blocking of the sample series.
+        # A value well above <key>_err means the blocks are shorter than the correlation time.
+        for key, series in (("T", 0.5 * (tx[1:] + ty[1:])), ("h", h[1:])):
+            out[f"{key}_err_fp"] = flyvbjerg_petersen(series).err if series.size >= 64 else None
         out.update(
             {
                 "h0": self.h0,
