@@ -253,6 +253,11 @@ def test_bad_input_is_rejected_with_names():
         acc.add_sample(0.0, z, v, {"pair_collisions": 0})
     with pytest.raises(ValueError, match="z: expected shape"):
         acc.add_sample(0.0, z[:3], v, counters_at(0, 0))
+    with pytest.raises(ValueError, match="non-finite"):
+        acc.add_sample(0.0, np.full_like(z, np.nan), v, counters_at(0, 0))
+    with pytest.raises(ValueError, match="non-finite"):
+        acc.add_sample(0.0, z, v, dict(counters_at(0, 0), energy_in_floor=np.inf))
+    assert acc.n_samples == 0  # rejected samples leave no trace
     acc.add_sample(0.0, z, v, counters_at(0, 0))
     with pytest.raises(ValueError, match="strictly increasing"):
         acc.add_sample(0.0, z, v, counters_at(0, 0))

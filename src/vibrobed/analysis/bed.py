@@ -221,7 +221,11 @@ class BedAccumulator:
             raise ValueError(f"z: expected shape ({self.n_disks},), got {z.shape}")
         if v.shape != (self.n_disks, 2):
             raise ValueError(f"v: expected shape ({self.n_disks}, 2), got {v.shape}")
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(v))):
+            raise ValueError("z, v: non-finite positions or velocities (the run has diverged)")
         names = self._check_counters(counters)
+        if not all(math.isfinite(float(counters[k])) for k in names):
+            raise ValueError(f"counters: non-finite value in {dict((k, counters[k]) for k in names)}")
         tc = temperature_components(v)
         self._t.append(time)
         self._tx.append(float(tc[0]))
