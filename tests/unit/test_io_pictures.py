@@ -130,3 +130,14 @@ def test_wide_beds_are_cut_into_strips(tmp_path):
     assert disk_pixels(img) == pytest.approx(np.pi * 0.25 * PX**2, rel=0.03)
     with pytest.raises(ValueError, match="strips"):
         bed_figure(10.0, (0.0, 1.0), strips=0)
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None or shutil.which("ffprobe") is None, reason="needs ffmpeg")
+def test_mp4_movie_with_ffmpeg(h5file, tmp_path):
+    import subprocess
+
+    out = tmp_path / "bed.mp4"
+    assert movie(h5file, out, fps=4) == 4
+    probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-show_entries", "stream=nb_read_frames",
+                            "-of", "csv=p=0", str(out)], capture_output=True, text=True, check=True)
+    assert int(probe.stdout.strip()) == 4
