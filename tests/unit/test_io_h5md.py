@@ -157,12 +157,13 @@ WRITER = textwrap.dedent(
     from vibrobed.io import H5MDWriter
     n = 2000
     with H5MDWriter(sys.argv[1], n_disks=n, width=100.0, seed=1) as w:
-        print("ready", flush=True)
         k = 0
         while True:
             pos = np.full((n, 2), float(k))
             w.write_frame(k, 0.5 * k, pos, -pos, floor_y=0.01 * k)
             w.write_observables(k, 0.5 * k, {"T": float(k), "profile": np.full(40, float(k))})
+            if k == 0:
+                print("ready", flush=True)  # one complete frame is on disk
             k += 1
     """
 )
