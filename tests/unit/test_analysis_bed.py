@@ -1,6 +1,7 @@
 """BedAccumulator on synthetic sample streams whose averages, rates and errors are known."""
 
 import io
+import json
 import math
 
 import numpy as np
@@ -88,6 +89,10 @@ def test_summary_means_rates_and_block_errors_are_exact():
     assert s["collisions_err"] == pytest.approx(0.0, abs=1e-9)  # exactly linear counter
     cpp_blocks = D_blocks / ((1 - E) * Nn**2 * SIGMA * G * np.sqrt(blocks_T / 2))
     assert s["Cpp_err"] == pytest.approx(np.std(cpp_blocks, ddof=1) / 2, rel=1e-10)
+    # the summary is plain JSON (what `vibrobed run --json` prints): no numpy types, no NaN
+    assert json.loads(json.dumps(s, allow_nan=False)) == s
+    for key in ("T", "h", "D", "S", "Cpp", "x", "epsilon", "nu0", "collisions"):
+        assert key in s and f"{key}_err" in s
 
 
 def test_energy_balance_closes_for_consistent_bookkeeping():
