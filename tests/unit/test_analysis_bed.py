@@ -91,6 +91,7 @@ def test_summary_means_rates_and_block_errors_are_exact():
     assert s["Cpp_err"] == pytest.approx(np.std(cpp_blocks, ddof=1) / 2, rel=1e-10)
     # the summary is plain JSON (what `vibrobed run --json` prints): no numpy types, no NaN
     assert json.loads(json.dumps(s, allow_nan=False)) == s
+    assert all(type(v) in (float, int, dict, type(None)) for v in s.values())
     for key in ("T", "h", "D", "S", "Cpp", "x", "epsilon", "nu0", "collisions"):
         assert key in s and f"{key}_err" in s
 

@@ -446,7 +446,7 @@ class BedAccumulator:
         for key, val in total.items():
             if key in ("pair_rate", "floor_rate"):
                 continue
-            out[key] = val
+            out[key] = None if val is None else float(val)  # plain floats for JSON
             vals = [blk[key] for blk in blocks]
             if val is None or any(x is None for x in vals):
                 out[f"{key}_err"] = None
