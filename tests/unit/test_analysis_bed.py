@@ -329,3 +329,17 @@ def test_last_sample_holds_the_instantaneous_observables():
     assert last["h"] == pytest.approx(h)
     assert last["E"] == pytest.approx(0.5 * np.sum(v * v) + G * np.sum(z))
     assert last["pair_collisions"] == counters_at(2.0, 4)["pair_collisions"]
+
+
+def test_engine_counters_maps_the_engine_names():
+    from vibrobed.analysis import engine_counters
+
+    c = {"pair": 10, "floor": 3, "lid": 1, "cross": 99, "events": 200}
+    a = {"energy_in_floor": 2.5, "energy_lost_pairs": 1.5, "energy_lost_floor": 0.5, "virial": 7.0}
+    out = engine_counters(c, a)
+    assert out == {"pair_collisions": 10, "floor_collisions": 3, "lid_collisions": 1, "energy_in_floor": 2.5,
+                   "energy_lost_pairs": 1.5, "energy_lost_floor": 0.5}
+    acc = make(n_blocks=2)
+    z, v, *_ = configuration(0)
+    acc.add_sample(0.0, z, v, out)
+    assert acc.last_sample()["lid_collisions"] == 1

@@ -10,6 +10,7 @@ from vibrobed.analysis.bed import (
     BedAccumulator,
     cpp_normalisation,
     default_z_edges,
+    engine_counters,
     rest_height,
 )
 from vibrobed.analysis.blocking import BlockingResult, block_average, blocking_levels, flyvbjerg_petersen
@@ -31,6 +32,7 @@ __all__ = [
     "rest_height",
     "cpp_normalisation",
     "default_z_edges",
+    "engine_counters",
     "block_average",
     "blocking_levels",
     "flyvbjerg_petersen",

@@ -36,6 +36,7 @@ __all__ = [
     "rest_height",
     "cpp_normalisation",
     "default_z_edges",
+    "engine_counters",
 ]
 
 REQUIRED_COUNTERS = (
@@ -75,6 +76,27 @@ def rest_height(N: float, sigma: float) -> float:
     except ImportError:
         return _rest_height(N, sigma)
     return float(theory_rest_height(N, sigma))
+
+
+def engine_counters(counters: dict, accumulators: dict) -> dict:
+    """The accumulator's counter dict from the engine's `counters()` and `accumulators()`.
+
+    Maps pair -> pair_collisions, floor -> floor_collisions, lid -> lid_collisions and passes
+    the energy_* bookkeeping through (energy_lost_drag / energy_lost_lid when the engine has them).
+    """
+    out = {
+        "pair_collisions": counters["pair"],
+        "floor_collisions": counters["floor"],
+        "energy_in_floor": accumulators["energy_in_floor"],
+        "energy_lost_pairs": accumulators["energy_lost_pairs"],
+        "energy_lost_floor": accumulators["energy_lost_floor"],
+    }
+    if "lid" in counters:
+        out["lid_collisions"] = counters["lid"]
+    for key in ("energy_lost_drag", "energy_lost_lid"):
+        if key in accumulators:
+            out[key] = accumulators[key]
+    return out
 
 
 def default_z_edges(sigma: float, z_max: float, amplitude: float = 0.0, dz: float | None = None) -> np.ndarray:
