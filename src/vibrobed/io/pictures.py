@@ -64,6 +64,7 @@ def draw_bed(ax, position, velocity, radius, width, floor_y=None, norm=None, cma
 
 
 def _limits(reader: H5MDReader, frames) -> tuple[float, float, float]:
+    """(y low, y high, speed colour maximum) over the frames; a periodic box shows [0, height]."""
     r = float(np.max(reader.radius))
     lo, hi, vmax = np.inf, -np.inf, 0.0
     for i in frames:
@@ -73,6 +74,9 @@ def _limits(reader: H5MDReader, frames) -> tuple[float, float, float]:
         lo = min(lo, floor - 2 * r, float(np.min(y)) - 2 * r)
         hi = max(hi, float(np.max(y)) + 2 * r)
         vmax = max(vmax, float(np.percentile(np.linalg.norm(f.velocity, axis=1), 99)))
+    height = float(reader.edges[1])
+    if reader.kind == "box" and np.isfinite(height):
+        lo, hi = 0.0, height
     return lo, hi, vmax if vmax > 0 else 1.0
 
 
