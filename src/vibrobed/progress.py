@@ -69,7 +69,7 @@ class RunProgress:
         self._t0 = self._clock()
         if not self.enabled or self._progress is not None:
             return
-        from rich.console import Console  # noqa: PLC0415 (only needed when drawing)
+        from rich.console import Console  # only needed when drawing
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
         console = self._console if self._console is not None else Console(stderr=True)

@@ -29,7 +29,8 @@ def h5file(tmp_path):
 def parse_extxyz(path):
     """Minimal independent reader: returns a list of (info dict, columns dict)."""
     frames = []
-    lines = open(path).read().splitlines()
+    with open(path) as fh:
+        lines = fh.read().splitlines()
     i = 0
     while i < len(lines):
         n = int(lines[i])

@@ -56,8 +56,7 @@ def test_layout_follows_h5md_1_1(tmp_path):
 
 
 def test_box_boundary_is_periodic_in_both_directions(tmp_path):
-    with H5MDWriter(tmp_path / "box.h5", n_disks=2, width=5.0, height=5.0, kind="box") as w:
-        pass
+    H5MDWriter(tmp_path / "box.h5", n_disks=2, width=5.0, height=5.0, kind="box").close()
     with H5MDReader(tmp_path / "box.h5") as r:
         assert r.boundary == ("periodic", "periodic") and r.kind == "box"
 
@@ -79,6 +78,8 @@ def test_reader_round_trip(tmp_path):
         np.testing.assert_array_equal(r.radius, [0.5, 0.4, 0.3])
         assert r.observable_names() == ["T", "counts", "floor_y"]
         step, t, v = r.observable("T")
+        np.testing.assert_array_equal(step, 10 * np.arange(5))
+        np.testing.assert_array_equal(t, 0.25 * np.arange(5))
         np.testing.assert_array_equal(v, 1.0 + np.arange(5))
         np.testing.assert_array_equal(r.profiles()["nu"], [0.5, 0.25, 0.0])
         assert r.summary() == {"T": 1.5, "T_err": 0.1, "Cpp": None, "collisions": 12}

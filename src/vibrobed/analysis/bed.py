@@ -72,7 +72,7 @@ def _rest_height(N: float, sigma: float) -> float:
 def rest_height(N: float, sigma: float) -> float:
     """h0 from `vibrobed.theory.rest_height` when available, else the DESIGN.md fallback."""
     try:
-        from vibrobed.theory import rest_height as theory_rest_height  # noqa: PLC0415 (lazy: optional module)
+        from vibrobed.theory import rest_height as theory_rest_height  # lazy: optional module
     except ImportError:
         return _rest_height(N, sigma)
     return float(theory_rest_height(N, sigma))

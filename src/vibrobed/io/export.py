@@ -84,7 +84,7 @@ def write_gsd(h5path, out, frames=None) -> int:
     2D (Lz = 0), the diameter is 2 r and the simulated time goes to log/vibrobed/time.
     """
     try:
-        import gsd.hoomd  # noqa: PLC0415 (optional dependency)
+        import gsd.hoomd  # optional dependency
     except ImportError as exc:
         raise RuntimeError("GSD export needs the optional 'gsd' package: pip install gsd") from exc
     with H5MDReader(h5path) as r:

@@ -151,7 +151,7 @@ def movie(h5path, out, fps: float = 10.0, stride: int = 1, max_frames: int | Non
 
     Axes and colour scale are fixed over the movie. MP4 needs ffmpeg on PATH; GIF uses pillow.
     """
-    from PIL import Image  # noqa: PLC0415 (pillow only needed here)
+    from PIL import Image  # pillow only needed here
 
     ext = os.path.splitext(os.fspath(out))[1].lower()
     if ext not in (".gif", ".mp4"):
@@ -184,7 +184,7 @@ def movie(h5path, out, fps: float = 10.0, stride: int = 1, max_frames: int | Non
                 images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).quantize(colors=255))
             else:
                 if writer is None:
-                    from matplotlib.animation import FFMpegWriter  # noqa: PLC0415
+                    from matplotlib.animation import FFMpegWriter
 
                     writer = FFMpegWriter(fps=fps)
                     writer.setup(fig, os.fspath(out), dpi=dpi)
