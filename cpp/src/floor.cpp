@@ -1,0 +1,457 @@
+// Floor waveforms and the exact earliest disk-floor contact (method and guarantees: docs/floor.md).
+#include "vibrobed/floor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace vibrobed {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+// Backstops that a valid call never reaches (a disk inside the band meets the floor within about a
+// period); they only guarantee termination for absurd inputs.
+constexpr std::int64_t kMaxSegments = 1 << 22;
+constexpr std::int64_t kMaxSineSteps = 1 << 16;
+
+// t = m P + r with r in [0, P): the position inside a period (fma keeps r accurate for large m).
+struct Phase {
+  double m;
+  double r;
+};
+inline Phase locate(double t, double P) {
+  double m = std::floor(t / P);
+  double r = std::fma(-m, P, t);
+  if (r < 0.0) {
+    m -= 1.0;
+    r += P;
+    if (r >= P) {  // t sits within half an ulp below a period boundary: call it the boundary
+      m += 1.0;
+      r = 0.0;
+    }
+  } else if (r >= P) {
+    m += 1.0;
+    r -= P;
+  }
+  return {m, r};
+}
+
+// Sawtooths are a chain of linear segments of duration 2A/U0; the local time in a segment is
+// measured from its start (height -A on rising segments, +A on falling ones). The phase offset
+// A/U0 puts t = 0 in the middle of a rising segment, so y_w(0) = 0 rising.
+struct SawtoothPoint {
+  bool falling;    // symmetric sawtooth only: on a -U0 segment
+  double t_local;  // time since the segment started, in [0, 2A/U0)
+};
+inline SawtoothPoint locate_sawtooth(const FloorMotion& f, double t) {
+  const double seg = 2.0 * f.A / f.U0;
+  const double x = t + f.A / f.U0;
+  if (f.kind == Waveform::SymmetricSawtooth) {
+    const Phase ph = locate(x, 2.0 * seg);
+    if (ph.r >= seg) return {true, ph.r - seg};
+    return {false, ph.r};
+  }
+  return {false, locate(x, seg).r};
+}
+inline double sawtooth_height(const FloorMotion& f, const SawtoothPoint& s) {
+  const double rise = std::min(f.U0 * s.t_local, 2.0 * f.A);
+  return s.falling ? f.A - rise : -f.A + rise;
+}
+
+// Earliest s >= 0 at which gap(s) = c + b s - g s^2 / 2 (disk over a linear floor piece) reaches 0
+// while decreasing; 0 if it is at/inside (c <= 0) and approaching. Stable root forms throughout.
+inline double segment_contact(double c, double b, double g) {
+  if (c <= 0.0) {
+    if (b < 0.0 || (b == 0.0 && g > 0.0)) return 0.0;
+    // At/inside but separating (round-off right after a bounce): the root where it comes back.
+    if (!(g > 0.0)) return kNever;
+    const double disc = b * b + 2.0 * g * c;
+    if (disc < 0.0) return kNever;  // deep inside and never out: precondition violated
+    return (b + std::sqrt(disc)) / g;
+  }
+  const double s = std::sqrt(b * b + 2.0 * g * c);
+  if (b < 0.0) return 2.0 * c / (s - b);
+  return g > 0.0 ? (b + s) / g : kNever;
+}
+
+// Roots of c + b t - g t^2 / 2 = 0 (g > 0), lo <= hi; false if none. Stable forms.
+inline bool parabola_roots(double c, double b, double g, double& lo, double& hi) {
+  const double disc = b * b + 2.0 * g * c;
+  if (disc < 0.0) return false;
+  const double s = std::sqrt(disc);
+  if (b >= 0.0) {
+    hi = (b + s) / g;
+    lo = (b + s) > 0.0 ? -2.0 * c / (b + s) : 0.0;
+  } else {
+    lo = (b - s) / g;
+    hi = 2.0 * c / (s - b);
+  }
+  return true;
+}
+
+// The times tau in [0, tau_max] at which the disk bottom p(tau) = c0 + vy tau - g tau^2/2 lies in
+// the band [-band, band] swept by the floor: at most two intervals (rising out, falling back in).
+struct BandWindow {
+  int n = 0;
+  double a[2];
+  double b[2];
+};
+BandWindow band_window(double c0, double vy, double g, double band, double tau_max) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // {p >= -band} = [lo1, hi1]
+  double lo1 = -inf, hi1 = inf;
+  // {p > band} = (w1, w2), to be removed
+  double w1 = inf, w2 = inf;
+  if (g > 0.0) {
+    if (!parabola_roots(c0 + band, vy, g, lo1, hi1)) return {};
+    double r1, r2;
+    if (parabola_roots(c0 - band, vy, g, r1, r2)) {
+      w1 = r1;
+      w2 = r2;
+    }
+  } else {  // straight line
+    if (vy > 0.0) {
+      lo1 = -(c0 + band) / vy;
+      w1 = (band - c0) / vy;
+    } else if (vy < 0.0) {
+      hi1 = (c0 + band) / -vy;
+      w1 = -inf;
+      w2 = (c0 - band) / -vy;
+    } else {
+      if (c0 < -band) return {};
+      if (c0 > band) return {};
+    }
+  }
+  const double a = std::max(0.0, lo1), b = std::min(tau_max, hi1);
+  BandWindow w;
+  if (!(a <= b)) return w;
+  if (!(w1 < w2)) w1 = w2 = inf;  // touching the band top only: nothing to remove
+  const double b_first = std::min(b, w1);
+  if (a <= b_first) {
+    w.a[w.n] = a;
+    w.b[w.n] = b_first;
+    ++w.n;
+  }
+  const double a_second = std::max(a, w2);
+  if (std::isfinite(w2) && a_second <= b) {
+    w.a[w.n] = a_second;
+    w.b[w.n] = b;
+    ++w.n;
+  }
+  return w;
+}
+
+// Padding of the band so that window round-off never cuts a contact at its edges.
+inline double band_padding(double c0, double vy, double g, double A) {
+  const double scale = std::fabs(c0) + A + (g > 0.0 ? vy * vy / g : 0.0);
+  return 64.0 * kEps * scale;
+}
+
+FloorContactSearch static_contact(double t0, double c0, double vy, double g, double tau_max) {
+  const double s = segment_contact(c0, vy, g);
+  if (s > tau_max) return {kNever, 1};
+  return {t0 + s, 1};
+}
+
+// The root tau = tau_seg + s was found on the segment that started at local time t_start (i.e.
+// the segment's own clock reads t_start + s at the root). Make sure the returned double time is
+// classified by height()/velocity() as lying on that same segment (a few ulps at a kink can flip
+// it), so the engine's bounce uses the floor velocity the prediction used.
+double settle_on_segment(const FloorMotion& f, double t, double t0, double t_max, bool falling,
+                         double t_local) {
+  const double seg = 2.0 * f.A / f.U0;
+  const double toward = t_local > 0.5 * seg ? -std::numeric_limits<double>::infinity()
+                                            : std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    const SawtoothPoint p = locate_sawtooth(f, t);
+    const bool same = f.kind == Waveform::SymmetricSawtooth
+                          ? (p.falling == falling && std::fabs(p.t_local - t_local) < 0.5 * seg)
+                          : std::fabs(p.t_local - t_local) < 0.5 * seg;
+    if (same) break;
+    const double next = std::nextafter(t, toward);
+    if (next < t0 || next > t_max) break;
+    t = next;
+  }
+  return t;
+}
+
+FloorContactSearch sawtooth_contact(const FloorMotion& f, double t0, double c0, double vy, double g,
+                                    double tau_max) {
+  const bool symmetric = f.kind == Waveform::SymmetricSawtooth;
+  const double seg = 2.0 * f.A / f.U0;
+  const double band = f.A + band_padding(c0, vy, g, f.A);
+  // Deep inside the floor at t0 (below the band): collide now if approaching.
+  if (c0 < -band) {
+    const double G1 = vy - f.velocity(t0);
+    if (G1 < 0.0 || (G1 == 0.0 && g > 0.0)) return {t0, 1};
+  }
+  const BandWindow win = band_window(c0, vy, g, band, tau_max);
+  std::int64_t steps = 0;
+  for (int k = 0; k < win.n; ++k) {
+    double tau = win.a[k];
+    const SawtoothPoint start = locate_sawtooth(f, t0 + tau);
+    bool falling = start.falling;
+    double t_local = start.t_local;  // segment clock at tau
+    double hw = sawtooth_height(f, start);
+    double vw = falling ? -f.U0 : f.U0;
+    for (;;) {
+      if (++steps > kMaxSegments) return {kNever, steps};
+      const double p = c0 + tau * (vy - 0.5 * g * tau);
+      const double s = segment_contact(p - hw, (vy - g * tau) - vw, g);
+      const double end = tau + (seg - t_local);  // this segment ends (half-open) here
+      if (tau + s < end && tau + s <= win.b[k]) {
+        const double t = settle_on_segment(f, t0 + (tau + s), t0, t0 + tau_max, falling, t_local + s);
+        return {t, steps};
+      }
+      if (end > win.b[k]) break;
+      tau = end;
+      t_local = 0.0;
+      falling = symmetric && !falling;
+      hw = falling ? f.A : -f.A;
+      vw = falling ? -f.U0 : f.U0;
+    }
+  }
+  return {kNever, steps};
+}
+
+// First s > 0 at which the lower bound C + G1 s + K s^2/2 (C > 0) reaches 0, or +inf.
+inline double lower_bound_root(double C, double G1, double K) {
+  if (G1 < 0.0) {
+    const double D = G1 * G1 - 2.0 * K * C;
+    if (D < 0.0) return std::numeric_limits<double>::infinity();
+    return 2.0 * C / (std::sqrt(D) - G1);
+  }
+  if (K < 0.0) return (G1 + std::sqrt(G1 * G1 - 2.0 * K * C)) / -K;
+  return std::numeric_limits<double>::infinity();
+}
+
+// Sine floor: conservative advancement on gap(tau) = p(tau) - A sin(phi0 + w tau). From a point
+// with gap G0 > 0 and slope G1, Taylor's theorem with gap'' >= K on [tau, tau + h] gives
+// gap >= G0 + G1 s + K s^2/2 there, so the first root of that bound is a step that provably skips
+// no contact; near a transversal root the steps converge quadratically from above. K is a rigorous
+// local bound: sin(phi + u) >= sin(phi) + min(0, u cos(phi)) - u^2/2 for u in [0, w h].
+FloorContactSearch sine_contact(const FloorMotion& f, double t0, double c0, double vy, double g,
+                                double tau_max) {
+  const double A = f.A, U0 = f.U0, w = f.U0 / f.A;
+  const double P = kTwoPi / w;
+  const double Aw2 = U0 * w;  // A omega^2
+  const double M = g + Aw2;   // bound on |gap''|
+  const double h_max = 0.25 * P;
+  const double phi0 = w * locate(t0, P).r;
+  const double pad = band_padding(c0, vy, g, A);
+  const BandWindow win = band_window(c0, vy, g, A + pad, tau_max);
+  std::int64_t steps = 0;
+
+  // Deep inside the floor at t0 (outside the window): collide now if approaching.
+  if (c0 < -(A + pad)) {
+    const double sn = std::sin(phi0), cs = std::cos(phi0);
+    const double G1 = vy - U0 * cs;
+    if (G1 < 0.0 || (G1 == 0.0 && Aw2 * sn - g < 0.0)) return {t0, 1};
+  }
+  if (win.n == 0) return {kNever, 1};
+
+  // Skin: the gap is evaluated with an absolute error of a few ulps of the heights involved.
+  const double tau_end = win.b[win.n - 1];
+  const double drift = std::isfinite(tau_end) ? U0 * tau_end : 0.0;
+  const double tol = 32.0 * kEps * (std::fabs(c0) + A + (g > 0.0 ? vy * vy / g : 0.0) + drift);
+
+  for (int k = 0; k < win.n; ++k) {
+    const double b = win.b[k];
+    double tau = win.a[k];
+    double h = h_max;
+    for (;;) {
+      if (++steps > kMaxSineSteps) return {kNever, steps};
+      const double p = c0 + tau * (vy - 0.5 * g * tau);
+      const double phi = phi0 + w * tau;
+      const double sn = std::sin(phi), cs = std::cos(phi);
+      const double G0 = p - A * sn;
+      const double G1 = (vy - g * tau) - U0 * cs;
+      double C = G0;
+      if (G0 <= tol) {
+        // Touching within round-off: a contact if approaching (or at rest and pressed inwards).
+        if (G1 < 0.0 || (G1 == 0.0 && Aw2 * sn - g < 0.0)) {
+          // Polish a transversal root with one Newton step when its quadratic error is negligible.
+          if (G0 > 0.0 && G1 < 0.0) {
+            const double ds = G0 / -G1;
+            if (M * ds * ds <= 1e-6 * G0 && tau + ds <= b) tau += ds;
+          }
+          return {std::min(t0 + tau, t0 + tau_max), steps};
+        }
+        // Touching and separating: move on, allowing the bound to dip by at most one skin.
+        C = std::max(G0, 0.0) + tol;
+      }
+      if (tau >= b) break;
+      const double hh = std::min(h, b - tau);
+      const double d = w * hh;
+      const double sin_min = std::max(-1.0, sn + std::min(0.0, cs * d) - 0.5 * d * d);
+      const double K = Aw2 * sin_min - g;
+      const double s = lower_bound_root(C, G1, K);
+      if (s >= hh) {  // no contact on [tau, tau + hh]
+        tau = (h >= b - tau) ? b : tau + hh;
+        h = std::min(h_max, 2.0 * h);
+        continue;
+      }
+      double next = tau + s;
+      if (next <= tau) {  // step below the time resolution: the contact is here
+        if (G1 < 0.0) return {t0 + tau, steps};
+        next = std::nextafter(tau, std::numeric_limits<double>::infinity());
+      }
+      tau = next;
+      h = std::min(h_max, 4.0 * s);
+    }
+  }
+  return {kNever, steps};
+}
+
+}  // namespace
+
+double FloorMotion::height(double t) const {
+  switch (kind) {
+    case Waveform::SymmetricSawtooth:
+    case Waveform::AsymmetricSawtooth:
+      return sawtooth_height(*this, locate_sawtooth(*this, t));
+    case Waveform::Sine: {
+      const double w = U0 / A;
+      return A * std::sin(w * locate(t, kTwoPi / w).r);
+    }
+    case Waveform::Static:
+      break;
+  }
+  return 0.0;
+}
+
+double FloorMotion::velocity(double t) const {
+  switch (kind) {
+    case Waveform::SymmetricSawtooth:
+      return locate_sawtooth(*this, t).falling ? -U0 : U0;
+    case Waveform::AsymmetricSawtooth:
+      return U0;
+    case Waveform::Sine: {
+      const double w = U0 / A;
+      return U0 * std::cos(w * locate(t, kTwoPi / w).r);
+    }
+    case Waveform::Static:
+      break;
+  }
+  return 0.0;
+}
+
+double FloorMotion::acceleration(double t) const {
+  if (kind != Waveform::Sine) return 0.0;
+  const double w = U0 / A;
+  return -U0 * w * std::sin(w * locate(t, kTwoPi / w).r);
+}
+
+double FloorMotion::period() const {
+  switch (kind) {
+    case Waveform::SymmetricSawtooth:
+      return 4.0 * A / U0;
+    case Waveform::AsymmetricSawtooth:
+      return 2.0 * A / U0;
+    case Waveform::Sine:
+      return kTwoPi * A / U0;
+    case Waveform::Static:
+      break;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+double FloorMotion::mean_square_velocity() const {
+  switch (kind) {
+    case Waveform::SymmetricSawtooth:
+    case Waveform::AsymmetricSawtooth:
+      return U0 * U0;
+    case Waveform::Sine:
+      return 0.5 * U0 * U0;
+    case Waveform::Static:
+      break;
+  }
+  return 0.0;
+}
+
+FloorMotion make_floor(Waveform kind, double U0, double A) {
+  switch (kind) {
+    case Waveform::Static:
+    case Waveform::SymmetricSawtooth:
+    case Waveform::AsymmetricSawtooth:
+    case Waveform::Sine:
+      break;
+    default:
+      throw std::invalid_argument("waveform: unknown kind " + std::to_string(static_cast<int>(kind)));
+  }
+  const std::string name = waveform_name(kind);
+  if (!std::isfinite(U0)) throw std::invalid_argument("U0 (floor velocity amplitude) must be finite, got " + std::to_string(U0));
+  if (!std::isfinite(A)) throw std::invalid_argument("A (floor displacement amplitude) must be finite, got " + std::to_string(A));
+  if (kind == Waveform::Static) {
+    if (U0 < 0.0) throw std::invalid_argument("U0 (floor velocity amplitude) must be >= 0, got " + std::to_string(U0));
+    if (A < 0.0) throw std::invalid_argument("A (floor displacement amplitude) must be >= 0, got " + std::to_string(A));
+    return {kind, U0, A};
+  }
+  if (!(U0 > 0.0))
+    throw std::invalid_argument("U0 (floor velocity amplitude) must be > 0 for a " + name +
+                                " floor, got " + std::to_string(U0) + " (use the static waveform for a floor at rest)");
+  if (!(A > 0.0))
+    throw std::invalid_argument("A (floor displacement amplitude) must be > 0 for a " + name +
+                                " floor, got " + std::to_string(A) + " (the floor moves with a finite amplitude)");
+  // The period must be a positive normal number for the phase arithmetic.
+  if (!(2.0 * A / U0 > std::numeric_limits<double>::min()))
+    throw std::invalid_argument("A/U0 (floor period) is too small to be represented");
+  return {kind, U0, A};
+}
+
+Waveform waveform_from_name(const char* name) {
+  if (std::strcmp(name, "static") == 0) return Waveform::Static;
+  if (std::strcmp(name, "symmetric-sawtooth") == 0) return Waveform::SymmetricSawtooth;
+  if (std::strcmp(name, "asymmetric-sawtooth") == 0) return Waveform::AsymmetricSawtooth;
+  if (std::strcmp(name, "sine") == 0) return Waveform::Sine;
+  throw std::invalid_argument(std::string("waveform: unknown name '") + name +
+                              "'; allowed: static, symmetric-sawtooth, asymmetric-sawtooth, sine");
+}
+
+const char* waveform_name(Waveform kind) {
+  switch (kind) {
+    case Waveform::Static:
+      return "static";
+    case Waveform::SymmetricSawtooth:
+      return "symmetric-sawtooth";
+    case Waveform::AsymmetricSawtooth:
+      return "asymmetric-sawtooth";
+    case Waveform::Sine:
+      return "sine";
+  }
+  return "unknown";
+}
+
+FloorContactSearch floor_contact_search(const FloorMotion& f, double t0, double y0, double vy, double g,
+                                        double radius, double t_max) noexcept {
+  if (!(t_max >= t0) || !std::isfinite(t0) || !std::isfinite(y0) || !std::isfinite(vy) ||
+      !std::isfinite(g) || !std::isfinite(radius))
+    return {kNever, 0};
+  const double c0 = y0 - radius;
+  const double tau_max = t_max - t0;
+  // A moving floor built without make_floor and without amplitude behaves as a floor at rest.
+  const bool moving = f.kind != Waveform::Static && f.U0 > 0.0 && f.A > 0.0 && std::isfinite(f.U0) &&
+                      std::isfinite(f.A);
+  if (!moving) return static_contact(t0, c0, vy, g, tau_max);
+  switch (f.kind) {
+    case Waveform::SymmetricSawtooth:
+    case Waveform::AsymmetricSawtooth:
+      return sawtooth_contact(f, t0, c0, vy, g, tau_max);
+    case Waveform::Sine:
+      return sine_contact(f, t0, c0, vy, g, tau_max);
+    case Waveform::Static:
+      break;
+  }
+  return static_contact(t0, c0, vy, g, tau_max);
+}
+
+double floor_contact_time(const FloorMotion& f, double t0, double y0, double vy, double g, double radius,
+                          double t_max) noexcept {
+  return floor_contact_search(f, t0, y0, vy, g, radius, t_max).time;
+}
+
+}  // namespace vibrobed
