@@ -18,21 +18,23 @@ constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr std::int64_t kMaxSegments = 1 << 22;
 constexpr std::int64_t kMaxSineSteps = 1 << 16;
 
-// t = m P + r with r in [0, P): the position inside a period (fma keeps r accurate for large m).
+// t + offset = m P + r with r in [0, P). The sum is kept exact (two-sum) and the remainder taken
+// with fma, so a time a few ulps before a period boundary is still classified before it (its local
+// time may round up to P, which the waveforms read as the left limit).
 struct Phase {
   double m;
   double r;
 };
-inline Phase locate(double t, double P) {
-  double m = std::floor(t / P);
-  double r = std::fma(-m, P, t);
+inline Phase locate(double t, double P, double offset = 0.0) {
+  const double x = t + offset;
+  const double bp = x - t;
+  const double err = (t - (x - bp)) + (offset - bp);
+  double m = std::floor(x / P);
+  double r = std::fma(-m, P, x) + err;
   if (r < 0.0) {
     m -= 1.0;
     r += P;
-    if (r >= P) {  // t sits within half an ulp below a period boundary: call it the boundary
-      m += 1.0;
-      r = 0.0;
-    }
+    if (r >= P) r = std::nextafter(P, 0.0);
   } else if (r >= P) {
     m += 1.0;
     r -= P;
@@ -49,13 +51,13 @@ struct SawtoothPoint {
 };
 inline SawtoothPoint locate_sawtooth(const FloorMotion& f, double t) {
   const double seg = 2.0 * f.A / f.U0;
-  const double x = t + f.A / f.U0;
+  const double offset = f.A / f.U0;
   if (f.kind == Waveform::SymmetricSawtooth) {
-    const Phase ph = locate(x, 2.0 * seg);
+    const Phase ph = locate(t, 2.0 * seg, offset);
     if (ph.r >= seg) return {true, ph.r - seg};
     return {false, ph.r};
   }
-  return {false, locate(x, seg).r};
+  return {false, locate(t, seg, offset).r};
 }
 inline double sawtooth_height(const FloorMotion& f, const SawtoothPoint& s) {
   const double rise = std::min(f.U0 * s.t_local, 2.0 * f.A);
