@@ -206,8 +206,12 @@ FloorContactSearch sawtooth_contact(const FloorMotion& f, double t0, double c0, 
       const double s = segment_contact(p - hw, (vy - g * tau) - vw, g);
       const double end = tau + (seg - t_local);  // this segment ends (half-open) here
       if (tau + s < end && tau + s <= win.b[k]) {
-        const double t = settle_on_segment(f, t0 + (tau + s), t0, t0 + tau_max, falling, t_local + s);
-        return {t, steps};
+        const double t_seg = t_local + s;  // segment clock at the root
+        const double t = t0 + (tau + s);
+        // Only a root within a few ulps of a kink can be classified on the neighbouring segment.
+        const double margin = 16.0 * kEps * (std::fabs(t) + seg);
+        if (t_seg > margin && seg - t_seg > margin) return {t, steps};
+        return {settle_on_segment(f, t, t0, t0 + tau_max, falling, t_seg), steps};
       }
       if (end > win.b[k]) break;
       tau = end;
@@ -235,7 +239,7 @@ inline double lower_bound_root(double C, double G1, double K) {
 // with gap G0 > 0 and slope G1, Taylor's theorem with gap'' >= K on [tau, tau + h] gives
 // gap >= G0 + G1 s + K s^2/2 there, so the first root of that bound is a step that provably skips
 // no contact; near a transversal root the steps converge quadratically from above. K is a rigorous
-// local bound: sin(phi + u) >= sin(phi) + min(0, u cos(phi)) - u^2/2 for u in [0, w h].
+// local bound on sin over [phi, phi + w h], with h at most a quarter period.
 FloorContactSearch sine_contact(const FloorMotion& f, double t0, double c0, double vy, double g,
                                 double tau_max) {
   const double A = f.A, U0 = f.U0, w = f.U0 / f.A;
@@ -289,13 +293,27 @@ FloorContactSearch sine_contact(const FloorMotion& f, double t0, double c0, doub
       if (tau >= b) break;
       const double hh = std::min(h, b - tau);
       const double d = w * hh;
-      const double sin_min = std::max(-1.0, sn + std::min(0.0, cs * d) - 0.5 * d * d);
+      // Two valid lower bounds of sin on [phi, phi + d] (d <= pi/2): Taylor (tight for small d) and
+      // the exact minimum over the quarter period [phi, phi + pi/2], where sin(phi + pi/2) = cos(phi)
+      // and the interval reaches sin = -1 only if it contains 3 pi/2 (cos < 0 and sin <= 0).
+      const double quarter_min = (cs < 0.0 && sn <= 0.0) ? -1.0 : std::min(sn, cs);
+      const double sin_min = std::max(quarter_min, sn + std::min(0.0, cs * d) - 0.5 * d * d);
       const double K = Aw2 * sin_min - g;
       const double s = lower_bound_root(C, G1, K);
       if (s >= hh) {  // no contact on [tau, tau + hh]
         tau = (h >= b - tau) ? b : tau + hh;
         h = std::min(h_max, 2.0 * h);
         continue;
+      }
+      if (C == G0) {
+        // Converged? On [tau, tau + s] also gap'' <= Kmax, so gap(tau + s) lies in
+        // [L(s), U(s)] = [0, (Kmax - K) s^2 / 2] and gap' <= G1 + Kmax s there: when that bracket is
+        // inside the skin and the slope stays negative, tau + s is the contact (no evaluation needed).
+        const double ds = w * s;
+        const double sin_max = std::min(1.0, sn + std::max(0.0, cs * ds) + 0.5 * ds * ds);
+        const double Kmax = Aw2 * sin_max - g;
+        if (0.5 * (Kmax - K) * s * s <= tol && G1 + Kmax * s < 0.0)
+          return {std::min(t0 + (tau + s), t0 + tau_max), steps};
       }
       double next = tau + s;
       if (next <= tau) {  // step below the time resolution: the contact is here
