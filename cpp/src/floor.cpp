@@ -72,7 +72,9 @@ inline double segment_contact(double c, double b, double g) {
     // At/inside but separating (round-off right after a bounce): the root where it comes back.
     if (!(g > 0.0)) return kNever;
     const double disc = b * b + 2.0 * g * c;
-    if (disc < 0.0) return kNever;  // deep inside and never out: precondition violated
+    // Too slow to get out (a disk resting on the floor within round-off): it turns back while
+    // still touching, so it collides when its relative velocity reaches 0.
+    if (disc < 0.0) return b / g;
     return (b + std::sqrt(disc)) / g;
   }
   const double s = std::sqrt(b * b + 2.0 * g * c);
@@ -224,6 +226,33 @@ FloorContactSearch sawtooth_contact(const FloorMotion& f, double t0, double c0, 
   return {kNever, steps};
 }
 
+// sin(d) and cos(d) - 1 for 0 <= d <= 0.4: Taylor series to d^13 / d^14 (truncation < 1e-18 d).
+inline void small_angle(double d, double& sd, double& cd_minus_1) {
+  const double d2 = d * d;
+  sd = d * (1.0 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880 +
+       d2 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)))))));
+  cd_minus_1 = d2 * (-0.5 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 + d2 * (-1.0 / 3628800 +
+               d2 * (1.0 / 479001600.0 + d2 * (-1.0 / 87178291200.0)))))));
+}
+
+// sin/cos of phi + d from those of phi, for 0 <= d <= 1.6 (a quarter period and a bit): the
+// series at d/4 and two double-angle steps, about a third of the cost of a libm sincos; a few ulps.
+inline void rotate_phase(double sn, double cs, double d, double& sn_out, double& cs_out) {
+  double sd, cm;
+  if (d <= 0.4) {
+    small_angle(d, sd, cm);
+  } else {
+    small_angle(0.25 * d, sd, cm);
+    for (int i = 0; i < 2; ++i) {  // sin 2x = 2 sin x cos x, cos 2x - 1 = 2 (cos x - 1)(cos x + 1)
+      const double s2 = 2.0 * sd * (1.0 + cm);
+      cm = 2.0 * cm * (cm + 2.0);
+      sd = s2;
+    }
+  }
+  sn_out = sn + (sn * cm + cs * sd);
+  cs_out = cs + (cs * cm - sn * sd);
+}
+
 // First s > 0 at which the lower bound C + G1 s + K s^2/2 (C > 0) reaches 0, or +inf.
 inline double lower_bound_root(double C, double G1, double K) {
   if (G1 < 0.0) {
@@ -269,11 +298,26 @@ FloorContactSearch sine_contact(const FloorMotion& f, double t0, double c0, doub
     const double b = win.b[k];
     double tau = win.a[k];
     double h = h_max;
+    // sin/cos of the phase at the previous evaluation, to rotate from when the step is short.
+    double last_tau = 0.0, last_sn = 0.0, last_cs = 0.0;
+    int rotations = -1;  // < 0: no previous evaluation in this window piece
     for (;;) {
       if (++steps > kMaxSineSteps) return {kNever, steps};
       const double p = c0 + tau * (vy - 0.5 * g * tau);
-      const double phi = phi0 + w * tau;
-      const double sn = std::sin(phi), cs = std::cos(phi);
+      double sn, cs;
+      const double dphi = w * (tau - last_tau);
+      if (rotations >= 0 && rotations < 8 && dphi <= 1.6) {
+        rotate_phase(last_sn, last_cs, dphi, sn, cs);
+        ++rotations;
+      } else {
+        const double phi = phi0 + w * tau;
+        sn = std::sin(phi);
+        cs = std::cos(phi);
+        rotations = 0;
+      }
+      last_tau = tau;
+      last_sn = sn;
+      last_cs = cs;
       const double G0 = p - A * sn;
       const double G1 = (vy - g * tau) - U0 * cs;
       double C = G0;
@@ -298,10 +342,30 @@ FloorContactSearch sine_contact(const FloorMotion& f, double t0, double c0, doub
       // and the interval reaches sin = -1 only if it contains 3 pi/2 (cos < 0 and sin <= 0).
       const double quarter_min = (cs < 0.0 && sn <= 0.0) ? -1.0 : std::min(sn, cs);
       const double sin_min = std::max(quarter_min, sn + std::min(0.0, cs * d) - 0.5 * d * d);
-      const double K = Aw2 * sin_min - g;
+      // Third-order alternative: G(s) >= G0 + G1 s + G2 s^2/2 + Jmin s^3/6 with Jmin <= G''' =
+      // A omega^3 cos(phi + u); for s <= hh and Jmin < 0 the cubic term is >= (Jmin hh/3) s^2/2.
+      const double cos_min = std::max(-1.0, cs - std::max(0.0, sn) * d - 0.5 * d * d);
+      const double K3 = (Aw2 * sn - g) + (cos_min < 0.0 ? Aw2 * w * cos_min * hh / 3.0 : 0.0);
+      const double K = std::max(Aw2 * sin_min - g, K3);
       const double s = lower_bound_root(C, G1, K);
+      // A disk rising faster than the floor can ever move (|y_w'| <= U0): then for every s >= 0
+      // gap >= C + (p' - U0) s - g s^2/2, a bound not limited to a quarter period (after a bounce
+      // it usually clears the rest of the band in one step).
+      const double rise = (vy - g * tau) - U0;
+      if (rise > 0.0 && std::min(s, hh) < b - tau) {
+        const double s1 = g > 0.0 ? (rise + std::sqrt(rise * rise + 2.0 * g * C)) / g
+                                  : std::numeric_limits<double>::infinity();
+        if (s1 > s && s1 > hh) {
+          if (s1 >= b - tau) break;
+          tau += s1;
+          continue;
+        }
+      }
       if (s >= hh) {  // no contact on [tau, tau + hh]
-        tau = (h >= b - tau) ? b : tau + hh;
+        // The piece ends where no contact is possible (bottom above the band, or below it, where
+        // a contact would have come first) or at t_max: nothing left to evaluate.
+        if (h >= b - tau) break;
+        tau += hh;
         h = std::min(h_max, 2.0 * h);
         continue;
       }

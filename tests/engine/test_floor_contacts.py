@@ -293,3 +293,19 @@ def test_sine_long_window_many_periods():
     f = floor_of("sine", 1.0, 1e-3)  # period 6.3e-3
     t = check_prediction(f, 123.456, RADIUS + 1e-4, 8.0, 1.0)  # flight of ~16 = 2500 periods
     assert t > 123.456 + 15.9
+
+
+@pytest.mark.parametrize("kind", MOVING)
+@pytest.mark.parametrize("dv", [-2e-16, 0.0, 2e-16, 1e-12])
+def test_disk_riding_on_the_floor(kind, dv):
+    """At the surface and moving with the floor (within round-off): gravity presses it in, so it
+    collides at once; on the sine where the floor decelerates faster than g it lifts off instead."""
+    f = floor_of(kind, 1.0, 0.1)
+    for t0 in np.linspace(0.0, 2 * f.period(), 41):
+        hw, vw = f.height(t0), f.velocity(t0)
+        t = check_prediction(f, t0, RADIUS + hw, vw + dv, 1.0)
+        pressed = -1.0 - f.acceleration(t0) < 0  # gap'' = -g - y_w''
+        t_next = math.nextafter(t0, math.inf)
+        if pressed and f.velocity(t_next) == vw and abs(f.height(t_next) - hw) < 1e-9:  # no kink/drop now
+            # Falling through a round-off gap delta (or the sine skin) takes sqrt(2 delta / g).
+            assert t - t0 <= 1e-6
