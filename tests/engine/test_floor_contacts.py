@@ -138,7 +138,12 @@ def disk_cases(draw, kind):
     U0 = 10 ** draw(st.floats(-1, 1))
     g = draw(st.sampled_from([1.0, 9.81, 0.2]))
     f = floor_of(kind, U0, A)
-    t0 = draw(st.floats(0, 200)) * f.period() + draw(st.sampled_from([0.0, 1e3]))
+    if kind != "sine" and draw(st.booleans()):  # exactly at a kink (top, bottom or drop)
+        seg = 2 * A / U0
+        t0 = draw(st.integers(0, 400)) * seg - A / U0
+    else:
+        t0 = draw(st.floats(0, 200)) * f.period()
+    t0 += draw(st.sampled_from([0.0, 1e3]))
     hw, vw = f.height(t0), f.velocity(t0)
     mode = draw(st.sampled_from(["above", "band", "contact", "leaving", "high"]))
     if mode == "above":
@@ -309,3 +314,22 @@ def test_disk_riding_on_the_floor(kind, dv):
         if pressed and f.velocity(t_next) == vw and abs(f.height(t_next) - hw) < 1e-9:  # no kink/drop now
             # Falling through a round-off gap delta (or the sine skin) takes sqrt(2 delta / g).
             assert t - t0 <= 1e-6
+
+
+@pytest.mark.parametrize("kind", ["static"] + MOVING)
+def test_without_gravity_the_contact_is_the_straight_line_crossing(kind):
+    f = floor_of(kind, 1.0, 0.05) if kind != "static" else floor_of("static", 0.0, 0.0)
+    # A disk at rest just above the floor's top is reached when the floor gets there; a disk
+    # moving down at constant speed from far above meets a static floor at c0 / |vy|.
+    if kind == "static":
+        assert _engine.floor_contact_time(f, 0.0, 3.5, -2.0, 0.0, 0.5) == pytest.approx(1.5, rel=1e-15)
+        assert math.isinf(_engine.floor_contact_time(f, 0.0, 3.5, 2.0, 0.0, 0.5))
+        return
+    t = _engine.floor_contact_time(f, 0.0, RADIUS + 0.5 * f.A, 0.0, 0.0, RADIUS)
+    first_up = {"symmetric-sawtooth": 0.5, "asymmetric-sawtooth": 0.5, "sine": math.asin(0.5) * f.A / f.U0}
+    assert t == pytest.approx(first_up[kind] * (f.A / f.U0 if kind != "sine" else 1.0), rel=1e-12)
+    for vy in [-3.0, -0.2]:
+        t0, y0 = 0.37, RADIUS + 2.0
+        t = _engine.floor_contact_time(f, t0, y0, vy, 0.0, RADIUS)
+        assert abs(y0 + vy * (t - t0) - RADIUS - f.height(t)) < 1e-14
+        assert vy - f.velocity(t) < 0
