@@ -333,3 +333,36 @@ def test_without_gravity_the_contact_is_the_straight_line_crossing(kind):
         t = _engine.floor_contact_time(f, t0, y0, vy, 0.0, RADIUS)
         assert abs(y0 + vy * (t - t0) - RADIUS - f.height(t)) < 1e-14
         assert vy - f.velocity(t) < 0
+
+
+@st.composite
+def bouncing_disks(draw, kind):
+    A = 10 ** draw(st.floats(-5, 0))
+    U0 = 10 ** draw(st.floats(-1, 0.7))
+    g = draw(st.sampled_from([1.0, 9.81, 0.3]))
+    e_w = draw(st.floats(0.3, 1.0))
+    f = floor_of(kind, U0, A)
+    t0 = draw(st.floats(0, 100)) * f.period()
+    return f, g, e_w, t0, RADIUS + A + draw(st.floats(0, 3)), draw(st.floats(-2, 2))
+
+
+@pytest.mark.parametrize("kind", MOVING)
+def test_random_bounce_sequences(kind):
+    """How the engine uses it: predict, move, bounce with f.velocity(t), predict again."""
+
+    @settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+    @given(bouncing_disks(kind))
+    def run(case):
+        f, g, e_w, t, y, vy = case
+        for _ in range(15):
+            t_next = check_prediction(f, t, y, vy, g, t + 1e3)
+            if not math.isfinite(t_next):
+                break
+            tau = t_next - t
+            y, vy = y + vy * tau - 0.5 * g * tau * tau, vy - g * tau
+            vy = _engine.floor_bounce_velocity(vy, f.velocity(t_next), e_w)
+            t = t_next
+            if vy - f.velocity(t) <= 0:
+                break
+
+    run()
