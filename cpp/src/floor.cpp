@@ -161,10 +161,10 @@ FloorContactSearch static_contact(double t0, double c0, double vy, double g, dou
   return {t0 + s, 1};
 }
 
-// The root tau = tau_seg + s was found on the segment that started at local time t_start (i.e.
-// the segment's own clock reads t_start + s at the root). Make sure the returned double time is
-// classified by height()/velocity() as lying on that same segment (a few ulps at a kink can flip
-// it), so the engine's bounce uses the floor velocity the prediction used.
+// A root t was found on a segment whose own clock reads t_local there (falling: which kind of
+// segment). Make sure the double t is classified by height()/velocity() on that same segment (a few
+// ulps at a kink can flip it), so the engine's bounce uses the floor velocity the prediction used:
+// step t by single ulps towards the segment's interior.
 double settle_on_segment(const FloorMotion& f, double t, double t0, double t_max, bool falling,
                          double t_local) {
   const double seg = 2.0 * f.A / f.U0;
