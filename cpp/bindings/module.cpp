@@ -6,9 +6,11 @@
 namespace nb = nanobind;
 
 void export_roots(nb::module_& m);
+void export_engine(nb::module_& m);
 
 NB_MODULE(_engine, m) {
   m.doc() = "vibrobed C++ event-driven engine";
   m.def("version", &vibrobed::engine_version, "Version of the C++ engine.");
   export_roots(m);
+  export_engine(m);
 }

@@ -1,0 +1,194 @@
+#pragma once
+// Event-driven engine for hard disks: the periodic `box` and the vibrated `bed` from one event loop.
+//
+// Design (see docs/engine.md):
+// - Local clocks: each Disk is advanced only when an event touches it.
+// - One pending event per disk in an indexed binary heap (EventQueue). A disk's plan keeps its best
+//   pair candidate, its cell-crossing time and its wall (floor/lid) time separately, so a crossing
+//   only has to look at the newly adjacent row/column of cells.
+// - Lazy invalidation: a pair candidate records its partner's collision count; if the count has
+//   changed when the event is popped, the disk is simply re-predicted (a "check" event).
+// - Gravity acts in free flight; relative pair motion stays linear; y crossings are parabola roots.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vibrobed/event_queue.hpp"
+#include "vibrobed/kinematics.hpp"
+
+#if __has_include("vibrobed/floor.hpp")
+#include "vibrobed/floor.hpp"
+#define VIBROBED_HAVE_FLOOR 1
+#else
+#define VIBROBED_HAVE_FLOOR 0
+namespace vibrobed {
+// Fallback until the floor module is merged: a static floor at y = 0 only.
+enum class Waveform { Static, SymmetricSawtooth, AsymmetricSawtooth, Sine };
+struct FloorMotion {
+  Waveform kind = Waveform::Static;
+  double U0 = 0.0, A = 0.0;
+  double height(double) const { return 0.0; }
+  double velocity(double) const { return 0.0; }
+  double period() const { return kNever; }
+  double mean_square_velocity() const { return 0.0; }
+};
+double floor_contact_time(const FloorMotion&, double t0, double y0, double vy, double g,
+                          double radius, double t_max);
+}  // namespace vibrobed
+#endif
+
+namespace vibrobed {
+
+enum class Geometry : std::uint8_t { Box, Bed };
+enum class EventKind : std::uint8_t { None = 0, Pair = 1, Cross = 2, Floor = 3, Lid = 4 };
+
+// Raised when a run collapses (simulated time stops advancing, event rate explodes).
+class SimulationStuck : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct EngineConfig {
+  Geometry geometry = Geometry::Box;
+  double width = 0.0;        // Lx (periodic)
+  double height = 0.0;       // box: Ly (periodic); bed: height covered by the cell grid (above: top row)
+  double g = 0.0;            // gravity (bed only)
+  double e = 1.0;            // pair restitution
+  double e_wall = 1.0;       // floor restitution
+  double tc = 0.0;           // TC model: a collision within tc of a disk's previous one is elastic
+  bool lid = false;          // bed: static elastic lid at y = lid_height
+  double lid_height = 0.0;
+  FloorMotion floor{};       // bed only
+  double cell_factor = 1.0;  // cell side >= cell_factor * (largest diameter)
+  // Collapse guards: stop with SimulationStuck instead of hanging.
+  double max_event_rate = 1e9;       // events per disk per unit simulated time
+  std::uint64_t guard_window = 1u << 22;  // events between guard checks
+};
+
+struct Counters {
+  std::uint64_t pair = 0, floor = 0, lid = 0, cross = 0, check = 0, events = 0;
+};
+
+// Cumulative accumulators; observables over a window are differences of two snapshots.
+struct Accumulators {
+  double virial = 0.0;             // sum over pair collisions of r_ij . dp_i
+  double kinetic_integral = 0.0;   // integral of the kinetic energy over time (box: gives <T>)
+  double energy_lost_pairs = 0.0;
+  double energy_in_floor = 0.0;    // work done by the floor on the disks
+  double energy_lost_floor = 0.0;
+};
+
+// Everything needed to continue a run bit for bit (taken at a synchronisation point).
+struct EngineState {
+  double time = 0.0;
+  std::vector<double> x, y, vx, vy, last_collision;
+  std::vector<std::uint32_t> count;
+  Counters counters;
+  Accumulators acc;
+};
+
+class Engine {
+ public:
+  Engine(const EngineConfig& cfg, const std::vector<double>& x, const std::vector<double>& y,
+         const std::vector<double>& vx, const std::vector<double>& vy,
+         const std::vector<double>& r);
+
+  // Runs all events with time <= t, then synchronises every disk at t and rebuilds the queue.
+  void run_until(double t);
+  // Runs until `n` more pair collisions happened, then synchronises at the last event time.
+  void run_collisions(std::uint64_t n);
+
+  // Advances every disk to the current time, recomputes cells from positions and rebuilds every
+  // prediction and the heap in index order: a deterministic function of the state.
+  void synchronize();
+
+  EngineState get_state() const;   // requires a synchronised engine (after run_*)
+  void set_state(const EngineState& s);
+
+  // Observables at the current time (disks extrapolated without modifying the state).
+  std::int32_t size() const { return n_; }
+  double time() const { return now_; }
+  const EngineConfig& config() const { return cfg_; }
+  void positions(double* x, double* y) const;
+  void velocities(double* vx, double* vy) const;
+  void radii(double* r) const;
+  double kinetic_energy() const;
+  double potential_energy() const;  // g * sum y
+  void momentum(double* px, double* py) const;
+  const Counters& counters() const { return counters_; }
+  const Accumulators& accumulators() const { return acc_; }
+  double floor_height() const;
+  std::int32_t cells_x() const { return nx_; }
+  std::int32_t cells_y() const { return ny_; }
+  std::size_t bytes() const;
+
+  // Invariants: no overlap beyond `tol` (relative to contact distance), every disk inside its
+  // cell (to `tol` in length units), local clocks <= now, heap consistent and holding each
+  // disk's planned time >= now. Returns a list of violations (empty when all hold).
+  std::vector<std::string> check_invariants(double tol) const;
+
+ private:
+  struct Plan {
+    double t_pair = kNever, t_cross = kNever, t_wall = kNever;
+    std::int32_t partner = -1;
+    std::uint32_t partner_count = 0;
+    std::uint8_t cross_dir = 0;  // 0:+x 1:-x 2:+y 3:-y
+    EventKind wall_kind = EventKind::None;
+    EventKind next = EventKind::None;
+  };
+
+  void validate_and_build(const std::vector<double>& x, const std::vector<double>& y,
+                          const std::vector<double>& vx, const std::vector<double>& vy,
+                          const std::vector<double>& r);
+  void setup_grid();
+  int cell_x_of(double x) const;
+  int cell_y_of(double y) const;
+  double row_lo(int cy) const;
+  double row_hi(int cy) const;
+  double col_lo(int cx) const { return cx * hx_; }
+  double col_hi(int cx) const { return cx == nx_ - 1 ? cfg_.width : (cx + 1) * hx_; }
+  void cell_insert(std::int32_t i, int c);
+  void cell_remove(std::int32_t i, int c);
+  void rebuild_cells();
+
+  void predict_full(std::int32_t i);
+  void predict_after_crossing(std::int32_t i, int dir);
+  void scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const;
+  void crossing_time(std::int32_t i, Plan& p) const;
+  void wall_time(std::int32_t i, Plan& p) const;
+  static double choose_next(Plan& p);
+  void schedule(std::int32_t i);
+
+  template <bool kUntilTime>
+  void loop(double t_stop, std::uint64_t pair_target);
+  void do_pair(std::int32_t i, std::int32_t j);
+  void do_cross(std::int32_t i, int dir);
+  void do_floor(std::int32_t i);
+  void do_lid(std::int32_t i);
+  [[noreturn]] void stuck(const std::string& why) const;
+
+  EngineConfig cfg_;
+  std::int32_t n_ = 0;
+  double now_ = 0.0;
+  std::vector<Disk> disks_;
+  std::vector<Plan> plans_;
+  std::vector<double> last_collision_;
+  EventQueue queue_;
+  // cell grid: singly linked lists, head per cell
+  int nx_ = 0, ny_ = 0;
+  double hx_ = 0.0, hy_ = 0.0, y1_ = 0.0;  // bed: row 0 is (-inf, y1), row k >= 1 starts at y1+(k-1)hy
+  double r_max_ = 0.0;
+  std::vector<std::int32_t> head_, next_;
+  Counters counters_;
+  Accumulators acc_;
+  double kinetic_ = 0.0;  // tracked incrementally between synchronisations (box observables)
+  double t_last_pair_ = 0.0;
+  // guard
+  std::uint64_t guard_events_ = 0;
+  double guard_time_ = 0.0;
+};
+
+const char* engine_version();
+
+}  // namespace vibrobed

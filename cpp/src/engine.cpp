@@ -1,0 +1,650 @@
+#include "vibrobed/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace vibrobed {
+
+#if !VIBROBED_HAVE_FLOOR
+double floor_contact_time(const FloorMotion&, double t0, double y0, double vy, double g,
+                          double radius, double t_max) {
+  // Static floor at 0: the disk bottom y - radius falls to 0.
+  const double dt = parabola_down_offset(y0, vy, g, radius);
+  const double t = t0 + dt;
+  return (dt > 0.0 && t <= t_max) ? t : kNever;
+}
+#endif
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+Engine::Engine(const EngineConfig& cfg, const std::vector<double>& x, const std::vector<double>& y,
+               const std::vector<double>& vx, const std::vector<double>& vy,
+               const std::vector<double>& r)
+    : cfg_(cfg) {
+  validate_and_build(x, y, vx, vy, r);
+}
+
+void Engine::validate_and_build(const std::vector<double>& x, const std::vector<double>& y,
+                                const std::vector<double>& vx, const std::vector<double>& vy,
+                                const std::vector<double>& r) {
+  const std::size_t n = x.size();
+  if (n == 0) throw std::invalid_argument("n_disks: need at least one disk");
+  if (y.size() != n || vx.size() != n || vy.size() != n || r.size() != n)
+    throw std::invalid_argument("positions, velocities and radii must all have n_disks entries");
+  if (n > static_cast<std::size_t>(INT32_MAX / 2)) throw std::invalid_argument("n_disks: too many disks");
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  need(std::isfinite(cfg_.width) && cfg_.width > 0.0, "width: must be finite and > 0");
+  need(std::isfinite(cfg_.height) && cfg_.height > 0.0, "height: must be finite and > 0");
+  need(std::isfinite(cfg_.e) && cfg_.e > 0.0 && cfg_.e <= 1.0, "e: must be in (0, 1]");
+  need(std::isfinite(cfg_.e_wall) && cfg_.e_wall >= 0.0 && cfg_.e_wall <= 1.0, "e_wall: must be in [0, 1]");
+  need(std::isfinite(cfg_.tc) && cfg_.tc >= 0.0, "tc: must be finite and >= 0");
+  need(std::isfinite(cfg_.g) && cfg_.g >= 0.0, "g: must be finite and >= 0");
+  need(cfg_.cell_factor >= 1.0 && std::isfinite(cfg_.cell_factor), "cell_factor: must be >= 1");
+  if (cfg_.geometry == Geometry::Box) need(cfg_.g == 0.0, "g: a box has no gravity (g must be 0)");
+  if (cfg_.geometry == Geometry::Bed) {
+    need(std::isfinite(cfg_.floor.A) && cfg_.floor.A >= 0.0, "amplitude: must be finite and >= 0");
+    need(std::isfinite(cfg_.floor.U0) && cfg_.floor.U0 >= 0.0, "U0: must be finite and >= 0");
+    need(cfg_.g > 0.0, "g: a bed needs gravity g > 0");
+  }
+  n_ = static_cast<std::int32_t>(n);
+  disks_.resize(n);
+  plans_.assign(n, Plan{});
+  last_collision_.assign(n, -kNever);
+  r_max_ = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string id = "disk " + std::to_string(i);
+    need(std::isfinite(x[i]) && std::isfinite(y[i]), "positions: " + id + " has a non-finite position");
+    need(std::isfinite(vx[i]) && std::isfinite(vy[i]), "velocities: " + id + " has a non-finite velocity");
+    need(std::isfinite(r[i]) && r[i] > 0.0, "radii: " + id + " needs a finite radius > 0");
+    need(x[i] >= 0.0 && x[i] < cfg_.width,
+         "positions: " + id + " has x = " + fmt(x[i]) + " outside [0, width = " + fmt(cfg_.width) + ")");
+    if (cfg_.geometry == Geometry::Box) {
+      need(y[i] >= 0.0 && y[i] < cfg_.height,
+           "positions: " + id + " has y = " + fmt(y[i]) + " outside [0, height = " + fmt(cfg_.height) + ")");
+    } else {
+      const double yw = cfg_.floor.height(now_);
+      need(y[i] - r[i] >= yw, "positions: " + id + " at y = " + fmt(y[i]) + " is below the floor surface");
+      if (cfg_.lid)
+        need(y[i] + r[i] <= cfg_.lid_height, "positions: " + id + " is above the lid");
+    }
+    disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1};
+    r_max_ = std::max(r_max_, r[i]);
+  }
+  if (cfg_.geometry == Geometry::Bed && cfg_.lid) {
+    need(std::isfinite(cfg_.lid_height) && cfg_.lid_height > cfg_.floor.A + 2.0 * r_max_,
+         "lid_height: must lie above the highest floor position plus one diameter");
+  }
+  setup_grid();
+  rebuild_cells();
+  // Overlap check at start-up (names the first offending pair).
+  for (std::int32_t i = 0; i < n_; ++i) {
+    const Disk& a = disks_[i];
+    const int cx = a.cell % nx_, cy = a.cell / nx_;
+    for (int dy = -1; dy <= 1; ++dy) {
+      int ncy = cy + dy;
+      double sy = 0.0;
+      if (cfg_.geometry == Geometry::Box) {
+        if (ncy < 0) { ncy += ny_; sy = -cfg_.height; }
+        else if (ncy >= ny_) { ncy -= ny_; sy = cfg_.height; }
+      } else if (ncy < 0 || ncy >= ny_) {
+        continue;
+      }
+      for (int dx = -1; dx <= 1; ++dx) {
+        int ncx = cx + dx;
+        double sx = 0.0;
+        if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
+        else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }
+        for (std::int32_t j = head_[ncy * nx_ + ncx]; j >= 0; j = next_[j]) {
+          if (j <= i) continue;
+          const Disk& b = disks_[j];
+          const double ddx = b.x + sx - a.x, ddy = b.y + sy - a.y, s = a.r + b.r;
+          if (ddx * ddx + ddy * ddy < s * s)
+            throw std::invalid_argument("positions: disks " + std::to_string(i) + " and " +
+                                        std::to_string(j) + " overlap (distance " +
+                                        fmt(std::sqrt(ddx * ddx + ddy * ddy)) + " < " + fmt(s) + ")");
+        }
+      }
+    }
+  }
+  synchronize();
+}
+
+void Engine::setup_grid() {
+  const double side = 2.0 * r_max_ * cfg_.cell_factor;
+  nx_ = static_cast<int>(std::floor(cfg_.width / side));
+  if (cfg_.geometry == Geometry::Box) {
+    ny_ = static_cast<int>(std::floor(cfg_.height / side));
+    if (nx_ < 3 || ny_ < 3)
+      throw std::invalid_argument("phi: box too small for its disks (needs >= 3 cells of side " +
+                                  fmt(side) + " per direction; use more disks or a lower area fraction)");
+    hx_ = cfg_.width / nx_;
+    hy_ = cfg_.height / ny_;
+  } else {
+    if (nx_ < 3)
+      throw std::invalid_argument("width: bed narrower than 3 cells of side " + fmt(side));
+    hx_ = cfg_.width / nx_;
+    hy_ = side;
+    // Above y1 no disk can touch the floor (bottom y - r > A >= y_w): only row 0 needs floor events.
+    y1_ = cfg_.floor.A + r_max_ + 1e-9 * side;
+    const double top = cfg_.lid ? cfg_.lid_height - r_max_ : cfg_.height;
+    ny_ = 2 + std::max(0, static_cast<int>(std::floor((top - y1_) / hy_)));
+    if (static_cast<double>(nx_) * ny_ > 4e8) throw std::invalid_argument("height: cell grid too large");
+  }
+  head_.assign(static_cast<std::size_t>(nx_) * ny_, -1);
+  next_.assign(static_cast<std::size_t>(n_), -1);
+}
+
+int Engine::cell_x_of(double x) const {
+  int c = static_cast<int>(std::floor(x / hx_));
+  return std::min(std::max(c, 0), nx_ - 1);
+}
+int Engine::cell_y_of(double y) const {
+  int c;
+  if (cfg_.geometry == Geometry::Box) {
+    c = static_cast<int>(std::floor(y / hy_));
+  } else {
+    if (y < y1_) return 0;
+    const double k = std::floor((y - y1_) / hy_);
+    c = k >= ny_ ? ny_ - 1 : 1 + static_cast<int>(k);
+  }
+  return std::min(std::max(c, 0), ny_ - 1);
+}
+double Engine::row_lo(int cy) const {
+  if (cfg_.geometry == Geometry::Box) return cy * hy_;
+  return cy == 0 ? -kNever : y1_ + (cy - 1) * hy_;
+}
+double Engine::row_hi(int cy) const {
+  if (cfg_.geometry == Geometry::Box) return cy == ny_ - 1 ? cfg_.height : (cy + 1) * hy_;
+  return cy == ny_ - 1 ? kNever : y1_ + cy * hy_;
+}
+
+void Engine::cell_insert(std::int32_t i, int c) {
+  next_[i] = head_[c];
+  head_[c] = i;
+  disks_[i].cell = c;
+}
+void Engine::cell_remove(std::int32_t i, int c) {
+  std::int32_t* link = &head_[c];
+  while (*link != i) link = &next_[*link];
+  *link = next_[i];
+}
+
+void Engine::rebuild_cells() {
+  std::fill(head_.begin(), head_.end(), -1);
+  // Insert in reverse index order so every list reads in increasing index order.
+  for (std::int32_t i = n_ - 1; i >= 0; --i) {
+    Disk& d = disks_[i];
+    const int c = cell_y_of(d.y) * nx_ + cell_x_of(d.x);
+    cell_insert(i, c);
+  }
+}
+
+void Engine::synchronize() {
+  for (Disk& d : disks_) {
+    advance(d, now_, cfg_.g);
+    // Wrap into the primary box; a disk on the far edge after round-off goes back to 0.
+    if (d.x >= cfg_.width) d.x -= cfg_.width;
+    if (d.x < 0.0) d.x += cfg_.width;
+    if (d.x >= cfg_.width) d.x = 0.0;
+    if (cfg_.geometry == Geometry::Box) {
+      if (d.y >= cfg_.height) d.y -= cfg_.height;
+      if (d.y < 0.0) d.y += cfg_.height;
+      if (d.y >= cfg_.height) d.y = 0.0;
+    }
+  }
+  rebuild_cells();
+  kinetic_ = kinetic_energy();
+  t_last_pair_ = now_;
+  std::vector<double> times(static_cast<std::size_t>(n_));
+  for (std::int32_t i = 0; i < n_; ++i) {
+    predict_full(i);
+    times[i] = choose_next(plans_[i]);
+  }
+  queue_.build(times.data(), n_);
+  guard_events_ = counters_.events;
+  guard_time_ = now_;
+}
+
+// ---------------------------------------------------------------- prediction
+
+void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
+  double sx = 0.0, sy = 0.0;
+  if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
+  else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }
+  if (cfg_.geometry == Geometry::Box) {
+    if (ncy < 0) { ncy += ny_; sy = -cfg_.height; }
+    else if (ncy >= ny_) { ncy -= ny_; sy = cfg_.height; }
+  } else if (ncy < 0 || ncy >= ny_) {
+    return;
+  }
+  const Disk& a = disks_[i];
+  const double g = cfg_.g;
+  for (std::int32_t j = head_[ncy * nx_ + ncx]; j >= 0; j = next_[j]) {
+    if (j == i) continue;
+    const Disk& b = disks_[j];
+    const double dt = now_ - b.t;
+    const double bvy = b.vy - g * dt;
+    const double dx = b.x + b.vx * dt + sx - a.x;
+    const double dy = b.y + (b.vy - 0.5 * g * dt) * dt + sy - a.y;
+    const double off = pair_contact_offset(dx, dy, b.vx - a.vx, bvy - a.vy, a.r + b.r);
+    if (off == kNever) continue;
+    const double t = now_ + off;
+    if (t < p.t_pair) {
+      p.t_pair = t;
+      p.partner = j;
+      p.partner_count = b.count;
+    }
+  }
+}
+
+void Engine::crossing_time(std::int32_t i, Plan& p) const {
+  const Disk& d = disks_[i];
+  const int cx = d.cell % nx_, cy = d.cell / nx_;
+  double best = kNever;
+  std::uint8_t dir = 0;
+  if (d.vx > 0.0) { best = linear_exit_offset(d.x, d.vx, 0.0, col_hi(cx)); dir = 0; }
+  else if (d.vx < 0.0) { best = linear_exit_offset(d.x, d.vx, col_lo(cx), 0.0); dir = 1; }
+  const double g = cfg_.g;
+  const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
+  if (up < best) { best = up; dir = 2; }
+  const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
+  if (down < best) { best = down; dir = 3; }
+  p.t_cross = now_ + best;
+  p.cross_dir = dir;
+}
+
+void Engine::wall_time(std::int32_t i, Plan& p) const {
+  p.t_wall = kNever;
+  p.wall_kind = EventKind::None;
+  if (cfg_.geometry != Geometry::Bed) return;
+  const Disk& d = disks_[i];
+  const int cy = d.cell / nx_;
+  if (cy == 0) {
+    // A floor contact can only happen while the disk is in row 0.
+    double t = floor_contact_time(cfg_.floor, now_, d.y, d.vy, cfg_.g, d.r, p.t_cross);
+    if (t != kNever) {
+      if (t < now_) t = now_;
+      p.t_wall = t;
+      p.wall_kind = EventKind::Floor;
+    }
+  }
+  if (cfg_.lid && cy == ny_ - 1) {
+    const double off = parabola_up_offset(d.y, d.vy, cfg_.g, cfg_.lid_height - d.r);
+    if (now_ + off < p.t_wall) {
+      p.t_wall = now_ + off;
+      p.wall_kind = EventKind::Lid;
+    }
+  }
+}
+
+void Engine::predict_full(std::int32_t i) {
+  Plan& p = plans_[i];
+  p.t_pair = kNever;
+  p.partner = -1;
+  const int c = disks_[i].cell;
+  const int cx = c % nx_, cy = c / nx_;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) scan_cell(i, cx + dx, cy + dy, p);
+  crossing_time(i, p);
+  wall_time(i, p);
+}
+
+void Engine::predict_after_crossing(std::int32_t i, int dir) {
+  Plan& p = plans_[i];
+  // The kept pair candidate is still a lower bound for all old neighbours unless its partner
+  // changed trajectory; then start over.
+  if (p.partner >= 0 && disks_[p.partner].count != p.partner_count) {
+    predict_full(i);
+    return;
+  }
+  const int c = disks_[i].cell;
+  const int cx = c % nx_, cy = c / nx_;
+  switch (dir) {
+    case 0: for (int d = -1; d <= 1; ++d) scan_cell(i, cx + 1, cy + d, p); break;
+    case 1: for (int d = -1; d <= 1; ++d) scan_cell(i, cx - 1, cy + d, p); break;
+    case 2: for (int d = -1; d <= 1; ++d) scan_cell(i, cx + d, cy + 1, p); break;
+    default: for (int d = -1; d <= 1; ++d) scan_cell(i, cx + d, cy - 1, p); break;
+  }
+  crossing_time(i, p);
+  // Wall events depend on the row: recompute them (cheap, and only in row 0 / the top row).
+  wall_time(i, p);
+}
+
+double Engine::choose_next(Plan& p) {
+  double t = p.t_pair;
+  p.next = EventKind::Pair;
+  if (p.t_cross < t) { t = p.t_cross; p.next = EventKind::Cross; }
+  if (p.t_wall < t) { t = p.t_wall; p.next = p.wall_kind; }
+  return t;
+}
+
+void Engine::schedule(std::int32_t i) { queue_.update(i, choose_next(plans_[i])); }
+
+// ---------------------------------------------------------------- events
+
+void Engine::do_pair(std::int32_t i, std::int32_t j) {
+  Disk& a = disks_[i];
+  Disk& b = disks_[j];
+  const double g = cfg_.g;
+  advance(a, now_, g);
+  advance(b, now_, g);
+  // Image of b nearest to a: cells are at least one diameter wide and >= 3 per periodic
+  // direction, so one shift of the box length is enough.
+  double dx = b.x - a.x, dy = b.y - a.y;
+  const double W = cfg_.width, H = cfg_.height;
+  if (dx > 0.5 * W) dx -= W; else if (dx < -0.5 * W) dx += W;
+  if (cfg_.geometry == Geometry::Box) {
+    if (dy > 0.5 * H) dy -= H; else if (dy < -0.5 * H) dy += H;
+  }
+  const double dvx = b.vx - a.vx, dvy = b.vy - a.vy;
+  const double bdot = dx * dvx + dy * dvy;
+  if (bdot < 0.0) {  // approaching: collide (a separating pair after round-off is left alone)
+    const bool elastic = (now_ - last_collision_[i] < cfg_.tc) || (now_ - last_collision_[j] < cfg_.tc);
+    const double e = elastic ? 1.0 : cfg_.e;
+    const double r2 = dx * dx + dy * dy;
+    // Equal masses m = 1: each disk gets (1+e)/2 of the normal relative velocity.
+    const double k = 0.5 * (1.0 + e) * bdot / r2;
+    a.vx += k * dx; a.vy += k * dy;
+    b.vx -= k * dx; b.vy -= k * dy;
+    // Virial: r_ij . dp_i with r_ij = r_i - r_j = -(dx,dy), dp_i = k (dx,dy): -k r2 > 0.
+    if (g == 0.0) acc_.kinetic_integral += kinetic_ * (now_ - t_last_pair_);
+    t_last_pair_ = now_;
+    acc_.virial -= k * r2;
+    if (!elastic && cfg_.e < 1.0) {
+      const double loss = 0.25 * (1.0 - e * e) * bdot * bdot / r2;
+      acc_.energy_lost_pairs += loss;
+      kinetic_ -= loss;
+    }
+    last_collision_[i] = now_;
+    last_collision_[j] = now_;
+    ++a.count;
+    ++b.count;
+    ++counters_.pair;
+  } else {
+    ++counters_.check;
+  }
+  predict_full(i);
+  schedule(i);
+  predict_full(j);
+  schedule(j);
+}
+
+void Engine::do_cross(std::int32_t i, int dir) {
+  Disk& d = disks_[i];
+  advance(d, now_, cfg_.g);
+  int cx = d.cell % nx_, cy = d.cell / nx_;
+  cell_remove(i, d.cell);
+  switch (dir) {
+    case 0: if (++cx == nx_) { cx = 0; d.x -= cfg_.width; } break;
+    case 1: if (--cx < 0) { cx = nx_ - 1; d.x += cfg_.width; } break;
+    case 2: if (++cy == ny_) { cy = 0; d.y -= cfg_.height; } break;
+    default: if (--cy < 0) { cy = ny_ - 1; d.y += cfg_.height; } break;
+  }
+  cell_insert(i, cy * nx_ + cx);
+  ++counters_.cross;
+  predict_after_crossing(i, dir);
+  schedule(i);
+}
+
+void Engine::do_floor(std::int32_t i) {
+  Disk& d = disks_[i];
+  advance(d, now_, cfg_.g);
+  const double vw = cfg_.floor.velocity(now_);
+  const double u = d.vy - vw;  // approach speed relative to the floor (< 0: approaching)
+  if (u < 0.0) {
+    const double ew = (now_ - last_collision_[i] < cfg_.tc) ? 1.0 : cfg_.e_wall;
+    const double vy_new = (1.0 + ew) * vw - ew * d.vy;
+    acc_.energy_in_floor += (vy_new - d.vy) * vw;
+    acc_.energy_lost_floor += 0.5 * (1.0 - ew * ew) * u * u;
+    d.vy = vy_new;
+    // The contact lands on the floor surface: remove round-off below it.
+    const double contact = cfg_.floor.height(now_) + d.r;
+    if (d.y < contact) d.y = contact;
+    last_collision_[i] = now_;
+    ++d.count;
+    ++counters_.floor;
+  } else {
+    ++counters_.check;
+  }
+  predict_full(i);
+  schedule(i);
+}
+
+void Engine::do_lid(std::int32_t i) {
+  Disk& d = disks_[i];
+  advance(d, now_, cfg_.g);
+  if (d.vy > 0.0) {
+    d.vy = -d.vy;  // static elastic lid
+    ++d.count;
+    ++counters_.lid;
+  } else {
+    ++counters_.check;
+  }
+  predict_full(i);
+  schedule(i);
+}
+
+void Engine::stuck(const std::string& why) const {
+  std::ostringstream s;
+  s.precision(10);
+  s << "simulation stuck: " << why << " (time " << now_ << ", events " << counters_.events
+    << ", pair " << counters_.pair << ", floor " << counters_.floor << ", crossings "
+    << counters_.cross << ", checks " << counters_.check << "; next event: disk "
+    << queue_.top_id() << " at t = " << queue_.top_time() << "). Likely inelastic collapse: "
+    << "use a TC model time tc > 0, a larger e or e_wall.";
+  throw SimulationStuck(s.str());
+}
+
+template <bool kUntilTime>
+void Engine::loop(double t_stop, std::uint64_t pair_target) {
+  const std::uint64_t window = cfg_.guard_window;
+  for (;;) {
+    if constexpr (kUntilTime) {
+      if (queue_.top_time() > t_stop) break;
+    } else {
+      if (counters_.pair >= pair_target) break;
+      if (queue_.top_time() == kNever) break;
+    }
+    const std::int32_t i = queue_.top_id();
+    const double t = queue_.top_time();
+    if (t > now_) now_ = t;  // an event predicted slightly in the past is executed now
+    ++counters_.events;
+    Plan& p = plans_[i];
+    switch (p.next) {
+      case EventKind::Pair: {
+        const std::int32_t j = p.partner;
+        if (disks_[j].count == p.partner_count) {
+          do_pair(i, j);
+        } else {  // stale: the partner changed course since the prediction
+          ++counters_.check;
+          advance(disks_[i], now_, cfg_.g);
+          predict_full(i);
+          schedule(i);
+        }
+        break;
+      }
+      case EventKind::Cross: do_cross(i, p.cross_dir); break;
+      case EventKind::Floor: do_floor(i); break;
+      case EventKind::Lid: do_lid(i); break;
+      default: stuck("a disk has no future event");
+    }
+    if (counters_.events - guard_events_ >= window) {
+      const double dt = now_ - guard_time_;
+      const double n_events = static_cast<double>(counters_.events - guard_events_);
+      if (!(dt > 1e-12 * (1.0 + std::fabs(now_))))
+        stuck("simulated time did not advance over " + std::to_string(window) + " events");
+      if (n_events / (dt * n_) > cfg_.max_event_rate)
+        stuck("event rate " + fmt(n_events / (dt * n_)) + " per disk per unit time exceeds max_event_rate");
+      guard_events_ = counters_.events;
+      guard_time_ = now_;
+    }
+  }
+}
+
+void Engine::run_until(double t) {
+  if (!(t >= now_)) throw std::invalid_argument("until: must be >= the current time " + fmt(now_));
+  if (std::isinf(t)) throw std::invalid_argument("until: must be finite");
+  loop<true>(t, 0);
+  now_ = t;
+  if (cfg_.g == 0.0) acc_.kinetic_integral += kinetic_ * (now_ - t_last_pair_);
+  synchronize();
+}
+
+void Engine::run_collisions(std::uint64_t n) {
+  loop<false>(kNever, counters_.pair + n);
+  if (cfg_.g == 0.0) acc_.kinetic_integral += kinetic_ * (now_ - t_last_pair_);
+  synchronize();
+}
+
+// ---------------------------------------------------------------- state
+
+EngineState Engine::get_state() const {
+  EngineState s;
+  s.time = now_;
+  s.x.resize(n_); s.y.resize(n_); s.vx.resize(n_); s.vy.resize(n_); s.count.resize(n_);
+  for (std::int32_t i = 0; i < n_; ++i) {
+    const Disk& d = disks_[i];
+    if (d.t != now_) throw std::logic_error("get_state: engine not synchronised");
+    s.x[i] = d.x; s.y[i] = d.y; s.vx[i] = d.vx; s.vy[i] = d.vy; s.count[i] = d.count;
+  }
+  s.last_collision = last_collision_;
+  s.counters = counters_;
+  s.acc = acc_;
+  return s;
+}
+
+void Engine::set_state(const EngineState& s) {
+  const auto n = static_cast<std::size_t>(n_);
+  if (s.x.size() != n || s.y.size() != n || s.vx.size() != n || s.vy.size() != n ||
+      s.count.size() != n || s.last_collision.size() != n)
+    throw std::invalid_argument("state: arrays must have n_disks = " + std::to_string(n_) + " entries");
+  if (!std::isfinite(s.time)) throw std::invalid_argument("state: time must be finite");
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = disks_[i].r;
+  const Counters c = s.counters;
+  const Accumulators a = s.acc;
+  // Re-validate (bounds, overlaps, floor at s.time) through the constructor path, then restore
+  // clocks and counters and rebuild exactly as at the end of run_until.
+  now_ = s.time;
+  validate_and_build(s.x, s.y, s.vx, s.vy, r);
+  for (std::size_t i = 0; i < n; ++i) disks_[i].count = s.count[i];
+  last_collision_ = s.last_collision;
+  counters_ = c;
+  acc_ = a;
+  synchronize();
+}
+
+// ---------------------------------------------------------------- observables
+
+void Engine::positions(double* x, double* y) const {
+  for (std::int32_t i = 0; i < n_; ++i) {
+    Disk d = disks_[i];
+    advance(d, now_, cfg_.g);
+    x[i] = d.x; y[i] = d.y;
+  }
+}
+void Engine::velocities(double* vx, double* vy) const {
+  for (std::int32_t i = 0; i < n_; ++i) {
+    Disk d = disks_[i];
+    advance(d, now_, cfg_.g);
+    vx[i] = d.vx; vy[i] = d.vy;
+  }
+}
+void Engine::radii(double* r) const {
+  for (std::int32_t i = 0; i < n_; ++i) r[i] = disks_[i].r;
+}
+double Engine::kinetic_energy() const {
+  double k = 0.0;
+  for (const Disk& d0 : disks_) {
+    Disk d = d0;
+    advance(d, now_, cfg_.g);
+    k += 0.5 * (d.vx * d.vx + d.vy * d.vy);
+  }
+  return k;
+}
+double Engine::potential_energy() const {
+  if (cfg_.g == 0.0) return 0.0;
+  double u = 0.0;
+  for (const Disk& d0 : disks_) {
+    Disk d = d0;
+    advance(d, now_, cfg_.g);
+    u += cfg_.g * d.y;
+  }
+  return u;
+}
+void Engine::momentum(double* px, double* py) const {
+  double a = 0.0, b = 0.0;
+  for (const Disk& d0 : disks_) {
+    Disk d = d0;
+    advance(d, now_, cfg_.g);
+    a += d.vx; b += d.vy;
+  }
+  *px = a; *py = b;
+}
+double Engine::floor_height() const {
+  return cfg_.geometry == Geometry::Bed ? cfg_.floor.height(now_) : 0.0;
+}
+std::size_t Engine::bytes() const {
+  return disks_.capacity() * sizeof(Disk) + plans_.capacity() * sizeof(Plan) +
+         last_collision_.capacity() * sizeof(double) + next_.capacity() * sizeof(std::int32_t) +
+         head_.capacity() * sizeof(std::int32_t) + 2 * static_cast<std::size_t>(n_) * 16;
+}
+
+std::vector<std::string> Engine::check_invariants(double tol) const {
+  std::vector<std::string> bad;
+  auto add = [&](const std::string& m) { if (bad.size() < 20) bad.push_back(m); };
+  std::vector<Disk> d(disks_);
+  for (std::int32_t i = 0; i < n_; ++i) {
+    if (d[i].t > now_) add("disk " + std::to_string(i) + ": local clock ahead of now");
+    advance(d[i], now_, cfg_.g);
+    const int cx = d[i].cell % nx_, cy = d[i].cell / nx_;
+    if (d[i].x < col_lo(cx) - tol || d[i].x > col_hi(cx) + tol ||
+        (std::isfinite(row_lo(cy)) && d[i].y < row_lo(cy) - tol) ||
+        (std::isfinite(row_hi(cy)) && d[i].y > row_hi(cy) + tol))
+      add("disk " + std::to_string(i) + ": outside its cell");
+    if (cfg_.geometry == Geometry::Bed && d[i].y - d[i].r < cfg_.floor.height(now_) - tol)
+      add("disk " + std::to_string(i) + ": below the floor");
+  }
+  // Overlaps: exhaustive over all pairs (minimum image), independent of the cell list.
+  const double W = cfg_.width, H = cfg_.height;
+  if (n_ <= 20000) {
+    for (std::int32_t i = 0; i < n_; ++i)
+      for (std::int32_t j = i + 1; j < n_; ++j) {
+        double dx = d[j].x - d[i].x, dy = d[j].y - d[i].y;
+        dx -= W * std::round(dx / W);
+        if (cfg_.geometry == Geometry::Box) dy -= H * std::round(dy / H);
+        const double s = d[i].r + d[j].r;
+        if (dx * dx + dy * dy < s * s * (1.0 - tol) * (1.0 - tol))
+          add("disks " + std::to_string(i) + " and " + std::to_string(j) + " overlap: distance " +
+              fmt(std::sqrt(dx * dx + dy * dy)) + " < " + fmt(s));
+      }
+  }
+  if (!queue_.consistent()) add("event queue: heap order or index broken");
+  for (std::int32_t i = 0; i < n_; ++i) {
+    const Plan& p = plans_[i];
+    const double t = std::min(p.t_pair, std::min(p.t_cross, p.t_wall));
+    if (queue_.time_of(i) != t) add("event queue: disk " + std::to_string(i) + " time differs from its plan");
+    if (t < now_) add("event queue: disk " + std::to_string(i) + " has an event in the past");
+  }
+  std::vector<int> seen(n_, 0);
+  for (std::size_t c = 0; c < head_.size(); ++c)
+    for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) {
+      ++seen[j];
+      if (disks_[j].cell != static_cast<int>(c)) add("cell list: disk " + std::to_string(j) + " in the wrong list");
+    }
+  for (std::int32_t i = 0; i < n_; ++i)
+    if (seen[i] != 1) add("cell list: disk " + std::to_string(i) + " listed " + std::to_string(seen[i]) + " times");
+  return bad;
+}
+
+}  // namespace vibrobed
