@@ -13,7 +13,8 @@ file(GLOB VIBROBED_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cp
 add_library(vibrobed_core STATIC ${VIBROBED_CORE_SOURCES})
 target_include_directories(vibrobed_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 # -O3 without -ffast-math: event prediction relies on IEEE semantics (no reassociation).
-target_compile_options(vibrobed_core PRIVATE -O3 -Wall -Wextra)
+# -fno-semantic-interposition/-fno-plt: direct calls inside the core although it is built -fPIC.
+target_compile_options(vibrobed_core PRIVATE -O3 -Wall -Wextra -fno-semantic-interposition -fno-plt)
 
 if(SKBUILD)
   find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)

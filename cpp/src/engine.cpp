@@ -210,7 +210,7 @@ void Engine::synchronize() {
     predict_full(i);
     times[i] = choose_next(plans_[i]);
   }
-  queue_.build(times.data(), n_);
+  queue_.build(times.data(), n_, now_);
   guard_events_ = counters_.events;
   guard_time_ = now_;
 }
@@ -233,11 +233,30 @@ void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
     if (j == i) continue;
     const Disk& b = disks_[j];
     const double dt = now_ - b.t;
-    const double bvy = b.vy - g * dt;
-    const double dx = b.x + b.vx * dt + sx - a.x;
-    const double dy = b.y + (b.vy - 0.5 * g * dt) * dt + sy - a.y;
-    const double off = pair_contact_offset(dx, dy, b.vx - a.vx, bvy - a.vy, a.r + b.r);
-    if (off == kNever) continue;
+    double dx, dy, dvy;
+    if (g == 0.0) {
+      dx = b.x + b.vx * dt + sx - a.x;
+      dy = b.y + b.vy * dt + sy - a.y;
+      dvy = b.vy - a.vy;
+    } else {
+      dx = b.x + b.vx * dt + sx - a.x;
+      dy = b.y + (b.vy - 0.5 * g * dt) * dt + sy - a.y;
+      dvy = b.vy - g * dt - a.vy;
+    }
+    const double dvx = b.vx - a.vx;
+    const double bb = dx * dvx + dy * dvy;
+    if (bb >= 0.0) continue;  // separating
+    const double s2 = (a.r + b.r) * (a.r + b.r);
+    const double c = dx * dx + dy * dy - s2;
+    // The root is >= c / (-2 bb): skip the square root if that already exceeds the best.
+    if (c > -2.0 * bb * (p.t_pair - now_)) continue;
+    double off = 0.0;
+    if (c > 0.0) {
+      const double aa = dvx * dvx + dvy * dvy;
+      const double disc = bb * bb - aa * c;
+      if (disc < 0.0) continue;
+      off = c / (-bb + std::sqrt(disc));
+    }
     const double t = now_ + off;
     if (t < p.t_pair) {
       p.t_pair = t;
@@ -255,10 +274,15 @@ void Engine::crossing_time(std::int32_t i, Plan& p) const {
   if (d.vx > 0.0) { best = linear_exit_offset(d.x, d.vx, 0.0, col_hi(cx)); dir = 0; }
   else if (d.vx < 0.0) { best = linear_exit_offset(d.x, d.vx, col_lo(cx), 0.0); dir = 1; }
   const double g = cfg_.g;
-  const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
-  if (up < best) { best = up; dir = 2; }
-  const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
-  if (down < best) { best = down; dir = 3; }
+  if (g == 0.0) {  // straight line: no square roots
+    const double ty = linear_exit_offset(d.y, d.vy, row_lo(cy), row_hi(cy));
+    if (ty < best) { best = ty; dir = d.vy > 0.0 ? 2 : 3; }
+  } else {
+    const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
+    if (up < best) { best = up; dir = 2; }
+    const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
+    if (down < best) { best = down; dir = 3; }
+  }
   p.t_cross = now_ + best;
   p.cross_dir = dir;
 }

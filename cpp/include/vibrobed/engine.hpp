@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "vibrobed/calendar_queue.hpp"
 #include "vibrobed/event_queue.hpp"
 #include "vibrobed/kinematics.hpp"
 
@@ -174,7 +175,11 @@ class Engine {
   std::vector<Disk> disks_;
   std::vector<Plan> plans_;
   std::vector<double> last_collision_;
+#ifdef VIBROBED_BINARY_HEAP
   EventQueue queue_;
+#else
+  CalendarQueue queue_;
+#endif
   // cell grid: singly linked lists, head per cell
   int nx_ = 0, ny_ = 0;
   double hx_ = 0.0, hy_ = 0.0, y1_ = 0.0;  // bed: row 0 is (-inf, y1), row k >= 1 starts at y1+(k-1)hy

@@ -15,7 +15,7 @@ class EventQueue {
     size_ = 0;
   }
   // Builds the heap from times[0..n) in O(n), ties resolved by index: deterministic.
-  void build(const double* times, std::int32_t n) {
+  void build(const double* times, std::int32_t n, double /*now*/ = 0.0) {
     reset(n);
     for (std::int32_t i = 0; i < n; ++i) {
       heap_[i] = Node{times[i], i};
