@@ -23,5 +23,28 @@ def info() -> None:
     click.echo(json.dumps({"vibrobed": __version__, "engine": _engine.version()}))
 
 
+# --- command `run` (engine) -------------------------------------------------------------------
+@main.command("run")
+@click.argument("config_path", metavar="CONFIG.toml", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
+def run_command(config_path: str, as_json: bool) -> None:
+    """Run one simulation described by CONFIG.toml and print its summary."""
+    from vibrobed.config import ConfigError
+    from vibrobed.simulation import Simulation, SimulationStuck
+
+    try:
+        sim = Simulation(config_path)
+        summary = sim.run_config()
+    except ConfigError as err:
+        raise click.ClickException(str(err)) from None
+    except SimulationStuck as err:
+        raise click.ClickException(str(err)) from None
+    if as_json:
+        click.echo(json.dumps(summary))
+    else:
+        for key, value in summary.items():
+            click.echo(f"{key:>16}: {value}")
+
+
 if __name__ == "__main__":
     main()

@@ -1,0 +1,375 @@
+"""`Simulation`: one event-driven run (box or bed) built from a validated config.
+
+The C++ engine (`vibrobed._engine.Engine`) does the events; this module builds the seeded
+initial state, drives the engine between synchronisation points and turns its cumulative
+counters into observables. Every `run(until=t)` ends with all disks synchronised at t and the
+event queue rebuilt from the state alone, so a run resumed from `get_state()` at such a point
+continues bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from vibrobed import _engine
+from vibrobed.config import Config, ConfigError, load_config, parse_config
+
+__all__ = ["Simulation", "Snapshot", "SimulationStuck", "box_length", "triangular_lattice", "bed_lattice", "rest_height"]
+
+SimulationStuck = _engine.SimulationStuck
+
+Callback = Callable[["Simulation"], None]
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Cumulative engine counters at one time; observables over a window are differences."""
+
+    time: float
+    counters: dict[str, int]
+    accumulators: dict[str, float]
+    energy: float
+
+
+def box_length(n_disks: int, phi: float, sigma: float = 1.0) -> float:
+    """Side of the square periodic box holding n disks of diameter sigma at area fraction phi."""
+    return math.sqrt(n_disks * math.pi * sigma**2 / (4.0 * phi))
+
+
+def triangular_lattice(n: int, length: float, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """n sites of a (slightly distorted) triangular lattice filling a square periodic box.
+
+    Rows alternate by half a spacing, so the number of rows is even; surplus sites stay empty.
+    Raises ConfigError if neighbouring sites are closer than a diameter.
+    """
+    nx = max(1, round(math.sqrt(n * math.sqrt(3.0) / 2.0)))
+    ny = -(-n // nx)
+    ny += ny % 2
+    ax, ay = length / nx, length / ny
+    nearest = min(ax, math.hypot(0.5 * ax, ay), ay * 2.0)
+    if nearest < sigma * (1.0 + 1e-9):
+        raise ConfigError(
+            f"system.phi: {n} disks do not fit a triangular lattice in a box of side {length:g} "
+            f"(nearest sites {nearest:.4g} < diameter); lower phi"
+        )
+    k = np.arange(n)
+    row, col = k // nx, k % nx
+    x = (col + 0.5 * (row % 2) + 0.25) * ax
+    y = (row + 0.5) * ay
+    return np.mod(x, length), np.mod(y, length)
+
+
+def bed_lattice(n: int, width: float, sigma: float, floor_top: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """A loose lattice above the highest floor position: rows of spacing >= 1.1 sigma, each row
+    shifted by a random offset (seeded), first row a tenth of a diameter above the floor band."""
+    per_row = int(width // (1.1 * sigma))
+    if per_row < 1:
+        raise ConfigError(f"system.width: {width:g} is narrower than one disk (sigma = {sigma:g})")
+    dx = width / per_row
+    dy = 1.1 * sigma
+    k = np.arange(n)
+    row, col = k // per_row, k % per_row
+    offset = rng.uniform(0.0, dx, size=int(row.max()) + 1)
+    x = np.mod((col + 0.5) * dx + offset[row], width)
+    y = floor_top + 0.6 * sigma + row * dy
+    return x, y
+
+
+def rest_height(n_per_width: float, sigma: float = 1.0) -> float:
+    """h0 of DESIGN.md: centre of mass (z = y - sigma/2) of the bed at rest in triangular close
+    packing, rows sqrt(3)/2 sigma apart, first row at z = 0, last row filled fractionally."""
+    layers = n_per_width * sigma
+    full = int(math.floor(layers))
+    frac = layers - full
+    dz = math.sqrt(3.0) / 2.0 * sigma
+    moment = sum(k * dz for k in range(full)) + frac * full * dz
+    return moment / layers
+
+
+def maxwell_velocities(n: int, T: float, rng: np.random.Generator) -> np.ndarray:
+    """Gaussian velocities with zero total momentum and exactly temperature T per component."""
+    v = rng.normal(size=(n, 2))
+    v -= v.mean(axis=0)
+    if n == 1:
+        v[:] = rng.normal(size=(1, 2))  # one disk: nothing to balance against
+    t_now = 0.5 * float(np.sum(v * v)) / n
+    return v * math.sqrt(T / t_now)
+
+
+class Simulation:
+    """One event-driven hard-disk simulation (`box` or `bed` of DESIGN.md).
+
+    >>> sim = Simulation({"system": {"kind": "box", "n_disks": 400, "phi": 0.3}})
+    >>> sim.run(collisions=10_000)
+    """
+
+    def __init__(self, config: Config | dict[str, Any] | str | Path):
+        if isinstance(config, (str, Path)):
+            config = load_config(config)
+        self.config: Config = parse_config(config)
+        self.callbacks: list[Callback] = []
+        c = self.config
+        sigma, n = c.physics.sigma, c.system.n_disks
+        rng = np.random.default_rng(c.run.seed)
+        r = np.full(n, 0.5 * sigma)
+        if c.system.kind == "box":
+            L = box_length(n, c.system.phi, sigma)
+            x, y = triangular_lattice(n, L, sigma)
+            v = maxwell_velocities(n, c.physics.T, rng)
+            self.width, self.height = L, L
+            kw: dict[str, Any] = dict(geometry="box", width=L, height=L, g=0.0)
+        else:
+            d = c.drive_or_default
+            A = d.amplitude if d.waveform != "static" else 0.0
+            x, y = bed_lattice(n, c.system.width, sigma, A, rng)
+            v = maxwell_velocities(n, c.physics.T, rng)
+            top = float(y.max())
+            lid = c.system.lid_height
+            if lid is not None and top + 0.5 * sigma > lid:
+                raise ConfigError(f"system.lid_height: {lid:g} is below the initial lattice top {top + 0.5 * sigma:g}")
+            self.width = c.system.width
+            self.height = top + 10.0 * sigma + 5.0 * c.physics.T / c.physics.g
+            kw = dict(
+                geometry="bed", width=self.width, height=self.height, g=c.physics.g,
+                lid_height=math.inf if lid is None else lid, waveform=d.waveform, U0=d.U0, amplitude=A,
+            )
+        try:
+            self._engine = _engine.Engine(
+                e=c.physics.e, e_wall=c.physics.e_wall, tc=c.physics.tc,
+                x=np.ascontiguousarray(x, dtype=float), y=np.ascontiguousarray(y, dtype=float),
+                vx=np.ascontiguousarray(v[:, 0]), vy=np.ascontiguousarray(v[:, 1]), r=r, **kw,
+            )
+        except ValueError as err:
+            raise ConfigError(f"initial state rejected: {err}") from None
+        self._start = self.snapshot()
+
+    # ------------------------------------------------------------------ running
+    def run(self, until: Optional[float] = None, collisions: Optional[int] = None) -> None:
+        """Advance to absolute time `until`, or by `collisions` pair collisions (exactly one)."""
+        if (until is None) == (collisions is None):
+            raise ValueError("run: give exactly one of until= (absolute time) or collisions=")
+        if until is not None:
+            if not math.isfinite(until) or until < self.time:
+                raise ValueError(f"until: must be finite and >= the current time {self.time}")
+            self._engine.run_until(float(until))
+        else:
+            if int(collisions) < 0:
+                raise ValueError("collisions: must be >= 0")
+            self._engine.run_collisions(int(collisions))
+
+    def add_callback(self, fn: Callback) -> None:
+        """Call fn(sim) at every sample time of `run_config` (all disks synchronised)."""
+        self.callbacks.append(fn)
+
+    def sample_times(self) -> np.ndarray:
+        """Synchronisation points of a config run: multiples of sample_every, plus the end of
+        equilibration; identical for an interrupted and an uninterrupted run."""
+        r = self.config.run
+        t_end = r.equilibrate + r.duration
+        k = np.arange(1, int(math.floor(t_end / r.sample_every + 1e-9)) + 1)
+        t = np.union1d(k * r.sample_every, [r.equilibrate, t_end])
+        return t[t > 0]
+
+    def run_config(self) -> dict[str, Any]:
+        """Equilibrate, measure for `duration` with samples every `sample_every`, return summary()."""
+        r = self.config.run
+        samples: list[Snapshot] = []
+        cpu0 = _time.process_time()
+        measuring = False
+        for t in self.sample_times():
+            if t <= self.time:
+                continue
+            self.run(until=float(t))
+            if not measuring and t >= r.equilibrate - 1e-12:
+                measuring = True
+                samples.append(self.snapshot())
+                self._measure_positions = []
+                continue
+            if measuring:
+                samples.append(self.snapshot())
+                self._record_sample()
+                for fn in self.callbacks:
+                    fn(self)
+        if not samples:
+            samples.append(self.snapshot())
+        self._samples = samples
+        return self.summary(cpu_seconds=_time.process_time() - cpu0)
+
+    # ------------------------------------------------------------------ state and observables
+    @property
+    def time(self) -> float:
+        return self._engine.time
+
+    @property
+    def n_disks(self) -> int:
+        return self._engine.n_disks
+
+    @property
+    def engine(self) -> "_engine.Engine":
+        return self._engine
+
+    def positions(self) -> np.ndarray:
+        """Copy of the disk centres at the current time, shape (n, 2)."""
+        return self._engine.positions()
+
+    def velocities(self) -> np.ndarray:
+        """Copy of the velocities at the current time, shape (n, 2)."""
+        return self._engine.velocities()
+
+    def radii(self) -> np.ndarray:
+        return self._engine.radii()
+
+    def temperature(self) -> float:
+        """T = <|u - <u>|^2> / 2 (per component, m = 1)."""
+        v = self.velocities()
+        u = v - v.mean(axis=0)
+        return 0.5 * float(np.mean(np.sum(u * u, axis=1)))
+
+    def kinetic_energy(self) -> float:
+        return self._engine.kinetic_energy()
+
+    def total_energy(self) -> float:
+        return self._engine.kinetic_energy() + self._engine.potential_energy()
+
+    def momentum(self) -> tuple[float, float]:
+        return self._engine.momentum()
+
+    def counters(self) -> dict[str, int]:
+        return self._engine.counters()
+
+    def accumulators(self) -> dict[str, float]:
+        return self._engine.accumulators()
+
+    def check_invariants(self, tol: float = 1e-9) -> list[str]:
+        """Violated invariants (overlaps beyond tol relative to contact, cells, queue); [] if none."""
+        return self._engine.check_invariants(tol)
+
+    def snapshot(self) -> Snapshot:
+        return Snapshot(self.time, self.counters(), self.accumulators(), self.total_energy())
+
+    def compressibility(self, since: Optional[Snapshot] = None) -> float:
+        """Z = pA/(n T) from the collision virial, time-averaged since `since` (box only)."""
+        s0, s1 = since or self._start, self.snapshot()
+        dk = s1.accumulators["kinetic_integral"] - s0.accumulators["kinetic_integral"]
+        dw = s1.accumulators["virial"] - s0.accumulators["virial"]
+        return 1.0 + dw / (2.0 * dk) if dk > 0 else float("nan")
+
+    def collision_rate(self, since: Optional[Snapshot] = None) -> float:
+        """Pair collisions each disk undergoes per unit time: 2 x pair collisions / n / time."""
+        s0, s1 = since or self._start, self.snapshot()
+        dt = s1.time - s0.time
+        return 2.0 * (s1.counters["pair"] - s0.counters["pair"]) / self.n_disks / dt if dt > 0 else float("nan")
+
+    def energy_drift(self, since: Optional[Snapshot] = None) -> float:
+        """Relative error of the energy balance: (E_now + lost - gained - E_then) / E_then."""
+        s0, s1 = since or self._start, self.snapshot()
+        a0, a1 = s0.accumulators, s1.accumulators
+        lost = (a1["energy_lost_pairs"] - a0["energy_lost_pairs"]) + (a1["energy_lost_floor"] - a0["energy_lost_floor"])
+        gained = a1["energy_in_floor"] - a0["energy_in_floor"]
+        return (s1.energy + lost - gained - s0.energy) / abs(s0.energy)
+
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue bit for bit (valid at a synchronisation point, i.e. after
+        any run()): engine arrays and counters, the config and the seed. The engine uses no random
+        numbers after the initial state, so there is no generator state to carry."""
+        s = self._engine.get_state()
+        s["config"] = self.config.model_dump(mode="json")
+        s["seed"] = self.config.run.seed
+        return s
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a get_state() of a simulation with the same config."""
+        if state.get("config") is not None and state["config"] != self.config.model_dump(mode="json"):
+            raise ValueError("state: it was taken from a simulation with a different config")
+        self._engine.set_state({k: v for k, v in state.items() if k not in ("config", "seed")})
+
+    # ------------------------------------------------------------------ summaries
+    def _record_sample(self) -> None:
+        if self.config.system.kind == "bed":
+            p, v = self.positions(), self.velocities()
+            self._measure_positions.append((p[:, 1].copy(), v.copy()))
+
+    def summary(self, cpu_seconds: Optional[float] = None) -> dict[str, Any]:
+        """The summary object of DESIGN.md for this run's measurement window."""
+        samples = getattr(self, "_samples", None) or [self._start, self.snapshot()]
+        s0, s1 = samples[0], samples[-1]
+        c0, c1 = s0.counters, s1.counters
+        out: dict[str, Any] = {"system": self.config.system.kind, "n_disks": self.n_disks, "time": self.time}
+        out["collisions"] = c1["pair"] - c0["pair"]
+        out["events"] = c1["events"] - c0["events"]
+        out["events_by_kind"] = {k: c1[k] - c0[k] for k in ("pair", "floor", "lid", "cross", "check")}
+        out["energy_drift"] = self.energy_drift(self._start)
+        if self.config.system.kind == "box":
+            out["phi"] = self.config.system.phi
+            out["Z"] = self.compressibility(s0)
+            out["Z_err"] = _block_error(samples, _z_of)
+            out["collision_rate"] = self.collision_rate(s0)
+            out["T"] = self.temperature()
+        else:
+            out.update(self._bed_summary(samples))
+        if cpu_seconds is not None:
+            out["cpu_seconds"] = cpu_seconds
+        return out
+
+    def _bed_summary(self, samples: list[Snapshot]) -> dict[str, Any]:
+        c = self.config
+        sigma, g, e = c.physics.sigma, c.physics.g, c.physics.e
+        d = c.drive_or_default
+        width = self.width
+        N = self.n_disks / width
+        recs = getattr(self, "_measure_positions", [])
+        out: dict[str, Any] = {}
+        if len(samples) >= 2:
+            def rate(key: str) -> Callable[[Snapshot, Snapshot], float]:
+                return lambda a, b: (b.accumulators[key] - a.accumulators[key]) / ((b.time - a.time) * width)
+            for name, key in (("D", "energy_lost_pairs"), ("S", "energy_in_floor"), ("D_floor", "energy_lost_floor")):
+                out[name] = rate(key)(samples[0], samples[-1])
+                out[name + "_err"] = _block_error(samples, rate(key))
+        if recs:
+            Ts = np.array([0.5 * np.mean(np.sum((v - v.mean(axis=0)) ** 2, axis=1)) for _, v in recs])
+            hs = np.array([np.mean(y - 0.5 * sigma) for y, _ in recs])
+            out["T"], out["T_err"] = float(Ts.mean()), _series_error(Ts)
+            out["h"], out["h_err"] = float(hs.mean()), _series_error(hs)
+            h0 = rest_height(N, sigma)
+            out["h0"] = h0
+            out["x"], out["x_err"] = 2.0 * (out["h"] - h0) / sigma, 2.0 * out["h_err"] / sigma
+            if "D" in out and e < 1.0:
+                cpp = out["D"] / ((1.0 - e) * N**2 * sigma * g * math.sqrt(out["T"] / 2.0))
+                out["Cpp"] = cpp
+                out["Cpp_err"] = abs(cpp) * math.hypot(out["D_err"] / out["D"] if out["D"] else 0.0, 0.5 * out["T_err"] / out["T"])
+            if d.waveform != "static":
+                out["epsilon"] = d.U0**2 / out["T"]
+                out["epsilon_err"] = out["epsilon"] * out["T_err"] / out["T"]
+        return out
+
+
+def _z_of(a: Snapshot, b: Snapshot) -> float:
+    dk = b.accumulators["kinetic_integral"] - a.accumulators["kinetic_integral"]
+    return 1.0 + (b.accumulators["virial"] - a.accumulators["virial"]) / (2.0 * dk) if dk > 0 else float("nan")
+
+
+def _block_error(samples: list[Snapshot], f: Callable[[Snapshot, Snapshot], float], blocks: int = 10) -> float:
+    """Standard error of a window observable from `blocks` consecutive sub-windows."""
+    if len(samples) < blocks + 1:
+        blocks = len(samples) - 1
+    if blocks < 2:
+        return float("nan")
+    idx = np.linspace(0, len(samples) - 1, blocks + 1).round().astype(int)
+    vals = np.array([f(samples[i], samples[j]) for i, j in zip(idx[:-1], idx[1:])])
+    return float(vals.std(ddof=1) / math.sqrt(blocks))
+
+
+def _series_error(x: np.ndarray, blocks: int = 10) -> float:
+    """Block-average standard error of a sampled time series."""
+    if len(x) < 2 * blocks:
+        blocks = len(x) // 2
+    if blocks < 2:
+        return float("nan")
+    m = np.array([b.mean() for b in np.array_split(x, blocks)])
+    return float(m.std(ddof=1) / math.sqrt(blocks))
