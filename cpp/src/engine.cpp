@@ -60,6 +60,8 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
   disks_.resize(n);
   plans_.assign(n, Plan{});
   last_collision_.assign(n, -kNever);
+  id_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::int32_t>(i);
   r_max_ = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::string id = "disk " + std::to_string(i);
@@ -77,7 +79,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
       if (cfg_.lid)
         need(y[i] + r[i] <= cfg_.lid_height, "positions: " + id + " is above the lid");
     }
-    disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1};
+    disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1};
     r_max_ = std::max(r_max_, r[i]);
   }
   if (cfg_.geometry == Geometry::Bed && cfg_.lid) {
@@ -89,7 +91,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
   // Overlap check at start-up (names the first offending pair).
   for (std::int32_t i = 0; i < n_; ++i) {
     const Disk& a = disks_[i];
-    const int cx = a.cell % nx_, cy = a.cell / nx_;
+    const int cx = a.cx, cy = a.cy;
     for (int dy = -1; dy <= 1; ++dy) {
       int ncy = cy + dy;
       double sy = 0.0;
@@ -168,10 +170,12 @@ double Engine::row_hi(int cy) const {
   return cy == ny_ - 1 ? kNever : y1_ + cy * hy_;
 }
 
-void Engine::cell_insert(std::int32_t i, int c) {
+void Engine::cell_insert(std::int32_t i, int cx, int cy) {
+  const int c = cy * nx_ + cx;
   next_[i] = head_[c];
   head_[c] = i;
-  disks_[i].cell = c;
+  disks_[i].cx = cx;
+  disks_[i].cy = cy;
 }
 void Engine::cell_remove(std::int32_t i, int c) {
   std::int32_t* link = &head_[c];
@@ -184,9 +188,37 @@ void Engine::rebuild_cells() {
   // Insert in reverse index order so every list reads in increasing index order.
   for (std::int32_t i = n_ - 1; i >= 0; --i) {
     Disk& d = disks_[i];
-    const int c = cell_y_of(d.y) * nx_ + cell_x_of(d.x);
-    cell_insert(i, c);
+    cell_insert(i, cell_x_of(d.x), cell_y_of(d.y));
   }
+}
+
+// Cell-ordered storage: disks of one cell, and of neighbouring cells in a row, sit next to each
+// other in memory, so a prediction's partners share cache lines. The order is a function of the
+// positions and the original ids only (counting sort by cell, ties by id): deterministic.
+void Engine::sort_by_cell() {
+  const std::size_t cells = head_.size();
+  std::vector<std::int32_t> start(cells + 1, 0), slot_of_id(n_);
+  std::vector<int> cell_of(n_);
+  for (std::int32_t k = 0; k < n_; ++k) {
+    const Disk& d = disks_[k];
+    cell_of[k] = cell_y_of(d.y) * nx_ + cell_x_of(d.x);
+    ++start[cell_of[k] + 1];
+    slot_of_id[id_[k]] = k;
+  }
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  std::vector<Disk> disks(n_);
+  std::vector<double> last(n_);
+  std::vector<std::int32_t> ids(n_);
+  for (std::int32_t id = 0; id < n_; ++id) {
+    const std::int32_t k = slot_of_id[id];
+    const std::int32_t dst = start[cell_of[k]]++;
+    disks[dst] = disks_[k];
+    last[dst] = last_collision_[k];
+    ids[dst] = id;
+  }
+  disks_.swap(disks);
+  last_collision_.swap(last);
+  id_.swap(ids);
 }
 
 void Engine::synchronize() {
@@ -202,6 +234,7 @@ void Engine::synchronize() {
       if (d.y >= cfg_.height) d.y = 0.0;
     }
   }
+  sort_by_cell();
   rebuild_cells();
   kinetic_ = kinetic_energy();
   t_last_pair_ = now_;
@@ -268,7 +301,7 @@ void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
 
 void Engine::crossing_time(std::int32_t i, Plan& p) const {
   const Disk& d = disks_[i];
-  const int cx = d.cell % nx_, cy = d.cell / nx_;
+  const int cx = d.cx, cy = d.cy;
   double best = kNever;
   std::uint8_t dir = 0;
   if (d.vx > 0.0) { best = linear_exit_offset(d.x, d.vx, 0.0, col_hi(cx)); dir = 0; }
@@ -292,7 +325,7 @@ void Engine::wall_time(std::int32_t i, Plan& p) const {
   p.wall_kind = EventKind::None;
   if (cfg_.geometry != Geometry::Bed) return;
   const Disk& d = disks_[i];
-  const int cy = d.cell / nx_;
+  const int cy = d.cy;
   if (cy == 0) {
     // A floor contact can only happen while the disk is in row 0.
     double t = floor_contact_time(cfg_.floor, now_, d.y, d.vy, cfg_.g, d.r, p.t_cross);
@@ -315,8 +348,7 @@ void Engine::predict_full(std::int32_t i) {
   Plan& p = plans_[i];
   p.t_pair = kNever;
   p.partner = -1;
-  const int c = disks_[i].cell;
-  const int cx = c % nx_, cy = c / nx_;
+  const int cx = disks_[i].cx, cy = disks_[i].cy;
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) scan_cell(i, cx + dx, cy + dy, p);
   crossing_time(i, p);
@@ -331,8 +363,7 @@ void Engine::predict_after_crossing(std::int32_t i, int dir) {
     predict_full(i);
     return;
   }
-  const int c = disks_[i].cell;
-  const int cx = c % nx_, cy = c / nx_;
+  const int cx = disks_[i].cx, cy = disks_[i].cy;
   switch (dir) {
     case 0: for (int d = -1; d <= 1; ++d) scan_cell(i, cx + 1, cy + d, p); break;
     case 1: for (int d = -1; d <= 1; ++d) scan_cell(i, cx - 1, cy + d, p); break;
@@ -406,15 +437,15 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
 void Engine::do_cross(std::int32_t i, int dir) {
   Disk& d = disks_[i];
   advance(d, now_, cfg_.g);
-  int cx = d.cell % nx_, cy = d.cell / nx_;
-  cell_remove(i, d.cell);
+  int cx = d.cx, cy = d.cy;
+  cell_remove(i, cy * nx_ + cx);
   switch (dir) {
     case 0: if (++cx == nx_) { cx = 0; d.x -= cfg_.width; } break;
     case 1: if (--cx < 0) { cx = nx_ - 1; d.x += cfg_.width; } break;
     case 2: if (++cy == ny_) { cy = 0; d.y -= cfg_.height; } break;
     default: if (--cy < 0) { cy = ny_ - 1; d.y += cfg_.height; } break;
   }
-  cell_insert(i, cy * nx_ + cx);
+  cell_insert(i, cx, cy);
   ++counters_.cross;
   predict_after_crossing(i, dir);
   schedule(i);
@@ -536,12 +567,14 @@ EngineState Engine::get_state() const {
   EngineState s;
   s.time = now_;
   s.x.resize(n_); s.y.resize(n_); s.vx.resize(n_); s.vy.resize(n_); s.count.resize(n_);
-  for (std::int32_t i = 0; i < n_; ++i) {
-    const Disk& d = disks_[i];
+  s.last_collision.resize(n_);
+  for (std::int32_t k = 0; k < n_; ++k) {
+    const Disk& d = disks_[k];
     if (d.t != now_) throw std::logic_error("get_state: engine not synchronised");
+    const std::int32_t i = id_[k];
     s.x[i] = d.x; s.y[i] = d.y; s.vx[i] = d.vx; s.vy[i] = d.vy; s.count[i] = d.count;
+    s.last_collision[i] = last_collision_[k];
   }
-  s.last_collision = last_collision_;
   s.counters = counters_;
   s.acc = acc_;
   return s;
@@ -554,7 +587,7 @@ void Engine::set_state(const EngineState& s) {
     throw std::invalid_argument("state: arrays must have n_disks = " + std::to_string(n_) + " entries");
   if (!std::isfinite(s.time)) throw std::invalid_argument("state: time must be finite");
   std::vector<double> r(n);
-  for (std::size_t i = 0; i < n; ++i) r[i] = disks_[i].r;
+  for (std::size_t k = 0; k < n; ++k) r[id_[k]] = disks_[k].r;
   const Counters c = s.counters;
   const Accumulators a = s.acc;
   // Re-validate (bounds, overlaps, floor at s.time) through the constructor path, then restore
@@ -571,21 +604,21 @@ void Engine::set_state(const EngineState& s) {
 // ---------------------------------------------------------------- observables
 
 void Engine::positions(double* x, double* y) const {
-  for (std::int32_t i = 0; i < n_; ++i) {
-    Disk d = disks_[i];
+  for (std::int32_t k = 0; k < n_; ++k) {
+    Disk d = disks_[k];
     advance(d, now_, cfg_.g);
-    x[i] = d.x; y[i] = d.y;
+    x[id_[k]] = d.x; y[id_[k]] = d.y;
   }
 }
 void Engine::velocities(double* vx, double* vy) const {
-  for (std::int32_t i = 0; i < n_; ++i) {
-    Disk d = disks_[i];
+  for (std::int32_t k = 0; k < n_; ++k) {
+    Disk d = disks_[k];
     advance(d, now_, cfg_.g);
-    vx[i] = d.vx; vy[i] = d.vy;
+    vx[id_[k]] = d.vx; vy[id_[k]] = d.vy;
   }
 }
 void Engine::radii(double* r) const {
-  for (std::int32_t i = 0; i < n_; ++i) r[i] = disks_[i].r;
+  for (std::int32_t k = 0; k < n_; ++k) r[id_[k]] = disks_[k].r;
 }
 double Engine::kinetic_energy() const {
   double k = 0.0;
@@ -620,8 +653,8 @@ double Engine::floor_height() const {
 }
 std::size_t Engine::bytes() const {
   return disks_.capacity() * sizeof(Disk) + plans_.capacity() * sizeof(Plan) +
-         last_collision_.capacity() * sizeof(double) + next_.capacity() * sizeof(std::int32_t) +
-         head_.capacity() * sizeof(std::int32_t) + 2 * static_cast<std::size_t>(n_) * 16;
+         last_collision_.capacity() * sizeof(double) + id_.capacity() * sizeof(std::int32_t) + next_.capacity() * sizeof(std::int32_t) +
+         head_.capacity() * sizeof(std::int32_t) + queue_.bytes();
 }
 
 std::vector<std::string> Engine::check_invariants(double tol) const {
@@ -629,15 +662,15 @@ std::vector<std::string> Engine::check_invariants(double tol) const {
   auto add = [&](const std::string& m) { if (bad.size() < 20) bad.push_back(m); };
   std::vector<Disk> d(disks_);
   for (std::int32_t i = 0; i < n_; ++i) {
-    if (d[i].t > now_) add("disk " + std::to_string(i) + ": local clock ahead of now");
+    if (d[i].t > now_) add("disk " + std::to_string(id_[i]) + ": local clock ahead of now");
     advance(d[i], now_, cfg_.g);
-    const int cx = d[i].cell % nx_, cy = d[i].cell / nx_;
+    const int cx = d[i].cx, cy = d[i].cy;
     if (d[i].x < col_lo(cx) - tol || d[i].x > col_hi(cx) + tol ||
         (std::isfinite(row_lo(cy)) && d[i].y < row_lo(cy) - tol) ||
         (std::isfinite(row_hi(cy)) && d[i].y > row_hi(cy) + tol))
-      add("disk " + std::to_string(i) + ": outside its cell");
+      add("disk " + std::to_string(id_[i]) + ": outside its cell");
     if (cfg_.geometry == Geometry::Bed && d[i].y - d[i].r < cfg_.floor.height(now_) - tol)
-      add("disk " + std::to_string(i) + ": below the floor");
+      add("disk " + std::to_string(id_[i]) + ": below the floor");
   }
   // Overlaps: exhaustive over all pairs (minimum image), independent of the cell list.
   const double W = cfg_.width, H = cfg_.height;
@@ -649,7 +682,7 @@ std::vector<std::string> Engine::check_invariants(double tol) const {
         if (cfg_.geometry == Geometry::Box) dy -= H * std::round(dy / H);
         const double s = d[i].r + d[j].r;
         if (dx * dx + dy * dy < s * s * (1.0 - tol) * (1.0 - tol))
-          add("disks " + std::to_string(i) + " and " + std::to_string(j) + " overlap: distance " +
+          add("disks " + std::to_string(id_[i]) + " and " + std::to_string(id_[j]) + " overlap: distance " +
               fmt(std::sqrt(dx * dx + dy * dy)) + " < " + fmt(s));
       }
   }
@@ -657,17 +690,17 @@ std::vector<std::string> Engine::check_invariants(double tol) const {
   for (std::int32_t i = 0; i < n_; ++i) {
     const Plan& p = plans_[i];
     const double t = std::min(p.t_pair, std::min(p.t_cross, p.t_wall));
-    if (queue_.time_of(i) != t) add("event queue: disk " + std::to_string(i) + " time differs from its plan");
-    if (t < now_) add("event queue: disk " + std::to_string(i) + " has an event in the past");
+    if (queue_.time_of(i) != t) add("event queue: disk " + std::to_string(id_[i]) + " time differs from its plan");
+    if (t < now_) add("event queue: disk " + std::to_string(id_[i]) + " has an event in the past");
   }
   std::vector<int> seen(n_, 0);
   for (std::size_t c = 0; c < head_.size(); ++c)
     for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) {
       ++seen[j];
-      if (disks_[j].cell != static_cast<int>(c)) add("cell list: disk " + std::to_string(j) + " in the wrong list");
+      if (disks_[j].cy * nx_ + disks_[j].cx != static_cast<int>(c)) add("cell list: disk " + std::to_string(id_[j]) + " in the wrong list");
     }
   for (std::int32_t i = 0; i < n_; ++i)
-    if (seen[i] != 1) add("cell list: disk " + std::to_string(i) + " listed " + std::to_string(seen[i]) + " times");
+    if (seen[i] != 1) add("cell list: disk " + std::to_string(id_[i]) + " listed " + std::to_string(seen[i]) + " times");
   return bad;
 }
 

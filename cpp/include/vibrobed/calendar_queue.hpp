@@ -48,6 +48,11 @@ class CalendarQueue {
   std::int32_t top_id() const { return heap_.empty() ? 0 : heap_[0].id; }
   std::int32_t size() const { return n_; }
   double time_of(std::int32_t id) const { return time_[id]; }
+  std::size_t bytes() const {
+    return time_.capacity() * sizeof(double) +
+           (loc_.capacity() + next_.capacity() + prev_.capacity() + slot_.capacity() + head_.capacity()) *
+               sizeof(std::int32_t) + heap_.capacity() * sizeof(Node);
+  }
 
   void update(std::int32_t id, double t) {
     remove(id);

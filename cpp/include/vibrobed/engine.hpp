@@ -149,9 +149,10 @@ class Engine {
   double row_hi(int cy) const;
   double col_lo(int cx) const { return cx * hx_; }
   double col_hi(int cx) const { return cx == nx_ - 1 ? cfg_.width : (cx + 1) * hx_; }
-  void cell_insert(std::int32_t i, int c);
+  void cell_insert(std::int32_t i, int cx, int cy);
   void cell_remove(std::int32_t i, int c);
   void rebuild_cells();
+  void sort_by_cell();
 
   void predict_full(std::int32_t i);
   void predict_after_crossing(std::int32_t i, int dir);
@@ -175,6 +176,7 @@ class Engine {
   std::vector<Disk> disks_;
   std::vector<Plan> plans_;
   std::vector<double> last_collision_;
+  std::vector<std::int32_t> id_;  // original id of the disk stored at each slot
 #ifdef VIBROBED_BINARY_HEAP
   EventQueue queue_;
 #else

@@ -28,6 +28,7 @@ class EventQueue {
   std::int32_t top_id() const { return heap_[0].id; }
   std::int32_t size() const { return size_; }
   double time_of(std::int32_t id) const { return heap_[slot_[id]].t; }
+  std::size_t bytes() const { return heap_.capacity() * sizeof(Node) + slot_.capacity() * sizeof(std::int32_t); }
 
   void update(std::int32_t id, double t) {
     const std::int32_t k = slot_[id];

@@ -14,7 +14,7 @@ struct Disk {
   double t;      // local clock: the time x, y, vx, vy refer to
   double r;      // radius (polydisperse-ready)
   unsigned count;  // collisions undergone; a stored prediction is stale once its partner's changes
-  int cell;        // current cell, maintained by crossing events (never recomputed on the hot path)
+  int cx, cy;      // current cell, maintained by crossing events (never recomputed on the hot path)
 };
 
 inline void advance(Disk& d, double t, double g) {
