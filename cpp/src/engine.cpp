@@ -64,20 +64,20 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::int32_t>(i);
   r_max_ = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::string id = "disk " + std::to_string(i);
-    need(std::isfinite(x[i]) && std::isfinite(y[i]), "positions: " + id + " has a non-finite position");
-    need(std::isfinite(vx[i]) && std::isfinite(vy[i]), "velocities: " + id + " has a non-finite velocity");
-    need(std::isfinite(r[i]) && r[i] > 0.0, "radii: " + id + " needs a finite radius > 0");
-    need(x[i] >= 0.0 && x[i] < cfg_.width,
-         "positions: " + id + " has x = " + fmt(x[i]) + " outside [0, width = " + fmt(cfg_.width) + ")");
+    // Messages are built only on failure (this loop runs over every disk).
+    const auto id = [i] { return "disk " + std::to_string(i); };
+    if (!(std::isfinite(x[i]) && std::isfinite(y[i]))) need(false, "positions: " + id() + " has a non-finite position");
+    if (!(std::isfinite(vx[i]) && std::isfinite(vy[i]))) need(false, "velocities: " + id() + " has a non-finite velocity");
+    if (!(std::isfinite(r[i]) && r[i] > 0.0)) need(false, "radii: " + id() + " needs a finite radius > 0");
+    if (!(x[i] >= 0.0 && x[i] < cfg_.width))
+      need(false, "positions: " + id() + " has x = " + fmt(x[i]) + " outside [0, width = " + fmt(cfg_.width) + ")");
     if (cfg_.geometry == Geometry::Box) {
-      need(y[i] >= 0.0 && y[i] < cfg_.height,
-           "positions: " + id + " has y = " + fmt(y[i]) + " outside [0, height = " + fmt(cfg_.height) + ")");
+      if (!(y[i] >= 0.0 && y[i] < cfg_.height))
+        need(false, "positions: " + id() + " has y = " + fmt(y[i]) + " outside [0, height = " + fmt(cfg_.height) + ")");
     } else {
       const double yw = cfg_.floor.height(now_);
-      need(y[i] - r[i] >= yw, "positions: " + id + " at y = " + fmt(y[i]) + " is below the floor surface");
-      if (cfg_.lid)
-        need(y[i] + r[i] <= cfg_.lid_height, "positions: " + id + " is above the lid");
+      if (!(y[i] - r[i] >= yw)) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
+      if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height)) need(false, "positions: " + id() + " is above the lid");
     }
     disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1};
     r_max_ = std::max(r_max_, r[i]);
@@ -206,8 +206,8 @@ void Engine::sort_by_cell() {
     slot_of_id[id_[k]] = k;
   }
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  std::vector<Disk> disks(n_);
-  std::vector<double> last(n_);
+  std::vector<Disk, HugeAlloc<Disk>> disks(n_);
+  std::vector<double, HugeAlloc<double>> last(n_);
   std::vector<std::int32_t> ids(n_);
   for (std::int32_t id = 0; id < n_; ++id) {
     const std::int32_t k = slot_of_id[id];
@@ -595,7 +595,7 @@ void Engine::set_state(const EngineState& s) {
   now_ = s.time;
   validate_and_build(s.x, s.y, s.vx, s.vy, r);
   for (std::size_t i = 0; i < n; ++i) disks_[i].count = s.count[i];
-  last_collision_ = s.last_collision;
+  last_collision_.assign(s.last_collision.begin(), s.last_collision.end());
   counters_ = c;
   acc_ = a;
   synchronize();
@@ -660,7 +660,7 @@ std::size_t Engine::bytes() const {
 std::vector<std::string> Engine::check_invariants(double tol) const {
   std::vector<std::string> bad;
   auto add = [&](const std::string& m) { if (bad.size() < 20) bad.push_back(m); };
-  std::vector<Disk> d(disks_);
+  std::vector<Disk> d(disks_.begin(), disks_.end());
   for (std::int32_t i = 0; i < n_; ++i) {
     if (d[i].t > now_) add("disk " + std::to_string(id_[i]) + ": local clock ahead of now");
     advance(d[i], now_, cfg_.g);

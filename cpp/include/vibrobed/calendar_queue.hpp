@@ -9,6 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include "vibrobed/huge_alloc.hpp"
+
 namespace vibrobed {
 
 class CalendarQueue {
@@ -201,9 +203,11 @@ class CalendarQueue {
   std::int32_t n_ = 0;
   double dt_ = 1.0, inv_dt_ = 1.0;
   std::int64_t nb_ = 16, cur_ = 0, cycle_end_ = 16;
-  std::vector<double> time_;
-  std::vector<std::int32_t> loc_;
-  std::vector<std::int32_t> next_, prev_, slot_, head_;
+  template <class T>
+  using Vec = std::vector<T, HugeAlloc<T>>;
+  Vec<double> time_;
+  Vec<std::int32_t> loc_;
+  Vec<std::int32_t> next_, prev_, slot_, head_;
   std::int32_t overflow_ = -1;
   std::vector<Node> heap_;
 };

@@ -16,6 +16,7 @@
 
 #include "vibrobed/calendar_queue.hpp"
 #include "vibrobed/event_queue.hpp"
+#include "vibrobed/huge_alloc.hpp"
 #include "vibrobed/kinematics.hpp"
 
 #if __has_include("vibrobed/floor.hpp")
@@ -173,9 +174,9 @@ class Engine {
   EngineConfig cfg_;
   std::int32_t n_ = 0;
   double now_ = 0.0;
-  std::vector<Disk> disks_;
-  std::vector<Plan> plans_;
-  std::vector<double> last_collision_;
+  std::vector<Disk, HugeAlloc<Disk>> disks_;
+  std::vector<Plan, HugeAlloc<Plan>> plans_;
+  std::vector<double, HugeAlloc<double>> last_collision_;
   std::vector<std::int32_t> id_;  // original id of the disk stored at each slot
 #ifdef VIBROBED_BINARY_HEAP
   EventQueue queue_;
@@ -186,7 +187,7 @@ class Engine {
   int nx_ = 0, ny_ = 0;
   double hx_ = 0.0, hy_ = 0.0, y1_ = 0.0;  // bed: row 0 is (-inf, y1), row k >= 1 starts at y1+(k-1)hy
   double r_max_ = 0.0;
-  std::vector<std::int32_t> head_, next_;
+  std::vector<std::int32_t, HugeAlloc<std::int32_t>> head_, next_;
   Counters counters_;
   Accumulators acc_;
   double kinetic_ = 0.0;  // tracked incrementally between synchronisations (box observables)
