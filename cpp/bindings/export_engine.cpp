@@ -44,15 +44,6 @@ std::vector<double> from_py(const nb::handle& h, const char* key) {
   return to_vector(a);
 }
 
-vibrobed::Waveform waveform_from(const std::string& w) {
-  if (w == "static") return vibrobed::Waveform::Static;
-  if (w == "symmetric-sawtooth") return vibrobed::Waveform::SymmetricSawtooth;
-  if (w == "asymmetric-sawtooth") return vibrobed::Waveform::AsymmetricSawtooth;
-  if (w == "sine") return vibrobed::Waveform::Sine;
-  throw nb::value_error(("waveform: unknown '" + w +
-                         "' (allowed: static, symmetric-sawtooth, asymmetric-sawtooth, sine)").c_str());
-}
-
 Engine* make_engine(const std::string& geometry, double width, double height, double g, double e,
                     double e_wall, double tc, double lid_height, const std::string& waveform,
                     double U0, double amplitude, double cell_factor, double max_event_rate,
@@ -70,7 +61,7 @@ Engine* make_engine(const std::string& geometry, double width, double height, do
   c.tc = tc;
   c.lid = std::isfinite(lid_height);
   c.lid_height = lid_height;
-  c.floor = vibrobed::FloorMotion{waveform_from(waveform), U0, amplitude};
+  c.floor = vibrobed::make_floor(vibrobed::waveform_from_name(waveform.c_str()), U0, amplitude);
   c.cell_factor = cell_factor;
   c.max_event_rate = max_event_rate;
   return new Engine(c, to_vector(x), to_vector(y), to_vector(vx), to_vector(vy), to_vector(r));

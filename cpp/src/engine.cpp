@@ -6,15 +6,6 @@
 
 namespace vibrobed {
 
-#if !VIBROBED_HAVE_FLOOR
-double floor_contact_time(const FloorMotion&, double t0, double y0, double vy, double g,
-                          double radius, double t_max) {
-  // Static floor at 0: the disk bottom y - radius falls to 0.
-  const double dt = parabola_down_offset(y0, vy, g, radius);
-  const double t = t0 + dt;
-  return (dt > 0.0 && t <= t_max) ? t : kNever;
-}
-#endif
 
 namespace {
 std::string fmt(double v) {

@@ -19,26 +19,7 @@
 #include "vibrobed/huge_alloc.hpp"
 #include "vibrobed/kinematics.hpp"
 
-#if __has_include("vibrobed/floor.hpp")
 #include "vibrobed/floor.hpp"
-#define VIBROBED_HAVE_FLOOR 1
-#else
-#define VIBROBED_HAVE_FLOOR 0
-namespace vibrobed {
-// Fallback until the floor module is merged: a static floor at y = 0 only.
-enum class Waveform { Static, SymmetricSawtooth, AsymmetricSawtooth, Sine };
-struct FloorMotion {
-  Waveform kind = Waveform::Static;
-  double U0 = 0.0, A = 0.0;
-  double height(double) const { return 0.0; }
-  double velocity(double) const { return 0.0; }
-  double period() const { return kNever; }
-  double mean_square_velocity() const { return 0.0; }
-};
-double floor_contact_time(const FloorMotion&, double t0, double y0, double vy, double g,
-                          double radius, double t_max);
-}  // namespace vibrobed
-#endif
 
 namespace vibrobed {
 
