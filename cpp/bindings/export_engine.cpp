@@ -100,8 +100,11 @@ void export_engine(nb::module_& m) {
            "geometry"_a, "width"_a, "height"_a, "g"_a, "e"_a, "e_wall"_a, "tc"_a,
            "lid_height"_a = INFINITY, "waveform"_a = "static", "U0"_a = 0.0, "amplitude"_a = 0.0,
            "cell_factor"_a = 1.0, "max_event_rate"_a = 1e9, "x"_a, "y"_a, "vx"_a, "vy"_a, "r"_a)
-      .def("run_until", &Engine::run_until, "t"_a, nb::call_guard<nb::gil_scoped_release>(),
-           "Run every event up to time t, then synchronise all disks at t.")
+      .def("run_until", &Engine::run_until, "t"_a, "sync"_a = true, nb::call_guard<nb::gil_scoped_release>(),
+           "Run every event up to time t; with sync, advance all disks to t and rebuild the queue "
+           "(a restart point).")
+      .def("step", &Engine::step, "Execute one event: (kind, time, id, partner id or -1); kind 0 stale "
+           "check, 1 pair, 2 crossing, 3 floor, 4 lid.")
       .def("run_collisions", &Engine::run_collisions, "n"_a, nb::call_guard<nb::gil_scoped_release>(),
            "Run until n more pair collisions happened, then synchronise.")
       .def("synchronize", &Engine::synchronize)

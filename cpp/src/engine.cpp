@@ -302,10 +302,14 @@ void Engine::crossing_time(std::int32_t i, Plan& p) const {
     const double ty = linear_exit_offset(d.y, d.vy, row_lo(cy), row_hi(cy));
     if (ty < best) { best = ty; dir = d.vy > 0.0 ? 2 : 3; }
   } else {
+    // Reaching the top of the cell (before the apex) always precedes falling to its bottom.
     const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
-    if (up < best) { best = up; dir = 2; }
-    const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
-    if (down < best) { best = down; dir = 3; }
+    if (up != kNever) {
+      if (up < best) { best = up; dir = 2; }
+    } else {
+      const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
+      if (down < best) { best = down; dir = 3; }
+    }
   }
   p.t_cross = now_ + best;
   p.cross_dir = dir;
@@ -491,6 +495,48 @@ void Engine::stuck(const std::string& why) const {
   throw SimulationStuck(s.str());
 }
 
+// Executes the earliest event; returns its kind (None for a stale check).
+EventKind Engine::process_next() {
+  const std::int32_t i = queue_.top_id();
+  const double t = queue_.top_time();
+  if (t > now_) now_ = t;  // an event predicted slightly in the past is executed now
+  ++counters_.events;
+  Plan& p = plans_[i];
+  last_event_ = LastEvent{p.next, i, -1};
+  switch (p.next) {
+    case EventKind::Pair: {
+      const std::int32_t j = p.partner;
+      if (disks_[j].count == p.partner_count) {
+        last_event_.j = j;
+        do_pair(i, j);
+      } else {  // stale: the partner changed course since the prediction
+        ++counters_.check;
+        last_event_.kind = EventKind::None;
+        advance(disks_[i], now_, cfg_.g);
+        predict_full(i);
+        schedule(i);
+      }
+      break;
+    }
+    case EventKind::Cross: do_cross(i, p.cross_dir); break;
+    case EventKind::Floor: do_floor(i); break;
+    case EventKind::Lid: do_lid(i); break;
+    default: stuck("a disk has no future event");
+  }
+  return last_event_.kind;
+}
+
+void Engine::guard_check() {
+  const double dt = now_ - guard_time_;
+  const double n_events = static_cast<double>(counters_.events - guard_events_);
+  if (!(dt > 1e-12 * (1.0 + std::fabs(now_))))
+    stuck("simulated time did not advance over " + std::to_string(cfg_.guard_window) + " events");
+  if (n_events / (dt * n_) > cfg_.max_event_rate)
+    stuck("event rate " + fmt(n_events / (dt * n_)) + " per disk per unit time exceeds max_event_rate");
+  guard_events_ = counters_.events;
+  guard_time_ = now_;
+}
+
 template <bool kUntilTime>
 void Engine::loop(double t_stop, std::uint64_t pair_target) {
   const std::uint64_t window = cfg_.guard_window;
@@ -501,49 +547,27 @@ void Engine::loop(double t_stop, std::uint64_t pair_target) {
       if (counters_.pair >= pair_target) break;
       if (queue_.top_time() == kNever) break;
     }
-    const std::int32_t i = queue_.top_id();
-    const double t = queue_.top_time();
-    if (t > now_) now_ = t;  // an event predicted slightly in the past is executed now
-    ++counters_.events;
-    Plan& p = plans_[i];
-    switch (p.next) {
-      case EventKind::Pair: {
-        const std::int32_t j = p.partner;
-        if (disks_[j].count == p.partner_count) {
-          do_pair(i, j);
-        } else {  // stale: the partner changed course since the prediction
-          ++counters_.check;
-          advance(disks_[i], now_, cfg_.g);
-          predict_full(i);
-          schedule(i);
-        }
-        break;
-      }
-      case EventKind::Cross: do_cross(i, p.cross_dir); break;
-      case EventKind::Floor: do_floor(i); break;
-      case EventKind::Lid: do_lid(i); break;
-      default: stuck("a disk has no future event");
-    }
-    if (counters_.events - guard_events_ >= window) {
-      const double dt = now_ - guard_time_;
-      const double n_events = static_cast<double>(counters_.events - guard_events_);
-      if (!(dt > 1e-12 * (1.0 + std::fabs(now_))))
-        stuck("simulated time did not advance over " + std::to_string(window) + " events");
-      if (n_events / (dt * n_) > cfg_.max_event_rate)
-        stuck("event rate " + fmt(n_events / (dt * n_)) + " per disk per unit time exceeds max_event_rate");
-      guard_events_ = counters_.events;
-      guard_time_ = now_;
-    }
+    process_next();
+    if (counters_.events - guard_events_ >= window) guard_check();
   }
 }
 
-void Engine::run_until(double t) {
+std::tuple<int, double, std::int32_t, std::int32_t> Engine::step() {
+  if (queue_.top_time() == kNever) return {static_cast<int>(EventKind::None), kNever, -1, -1};
+  const EventKind k = process_next();
+  const std::int32_t i = id_[last_event_.i];
+  const std::int32_t j = last_event_.j >= 0 ? id_[last_event_.j] : -1;
+  return {static_cast<int>(k), now_, i, j};
+}
+
+void Engine::run_until(double t, bool sync) {
   if (!(t >= now_)) throw std::invalid_argument("until: must be >= the current time " + fmt(now_));
   if (std::isinf(t)) throw std::invalid_argument("until: must be finite");
   loop<true>(t, 0);
   now_ = t;
   if (cfg_.g == 0.0) acc_.kinetic_integral += kinetic_ * (now_ - t_last_pair_);
-  synchronize();
+  t_last_pair_ = now_;
+  if (sync) synchronize();
 }
 
 void Engine::run_collisions(std::uint64_t n) {

@@ -104,6 +104,14 @@ class RunConfig(_Strict):
     equilibrate: float = Field(default=100.0, ge=0, description="simulated time before measuring")
     duration: float = Field(default=1000.0, gt=0, description="simulated time of the measurement window")
     sample_every: float = Field(default=1.0, gt=0, description="simulated time between samples")
+    checkpoint_every: Optional[float] = Field(
+        default=None, gt=0,
+        description="simulated time between synchronisation (exact restart) points; default 10 x sample_every",
+    )
+
+    @property
+    def sync_every(self) -> float:
+        return self.checkpoint_every if self.checkpoint_every is not None else 10.0 * self.sample_every
 
 
 class Config(_Strict):

@@ -150,14 +150,19 @@ class Simulation:
         self._start = self.snapshot()
 
     # ------------------------------------------------------------------ running
-    def run(self, until: Optional[float] = None, collisions: Optional[int] = None) -> None:
-        """Advance to absolute time `until`, or by `collisions` pair collisions (exactly one)."""
+    def run(self, until: Optional[float] = None, collisions: Optional[int] = None, *, sync: bool = True) -> None:
+        """Advance to absolute time `until`, or by `collisions` pair collisions (exactly one).
+
+        With sync (default) the run ends with every disk advanced to the final time and the
+        event queue rebuilt from the state alone: a restart point (get_state() is valid there).
+        sync=False (until only) skips that rebuild; observables still refer to `until`.
+        """
         if (until is None) == (collisions is None):
             raise ValueError("run: give exactly one of until= (absolute time) or collisions=")
         if until is not None:
             if not math.isfinite(until) or until < self.time:
                 raise ValueError(f"until: must be finite and >= the current time {self.time}")
-            self._engine.run_until(float(until))
+            self._engine.run_until(float(until), sync)
         else:
             if int(collisions) < 0:
                 raise ValueError("collisions: must be >= 0")
@@ -168,28 +173,45 @@ class Simulation:
         self.callbacks.append(fn)
 
     def sample_times(self) -> np.ndarray:
-        """Synchronisation points of a config run: multiples of sample_every, plus the end of
-        equilibration; identical for an interrupted and an uninterrupted run."""
+        """Sample times of a config run: multiples of sample_every up to equilibrate + duration,
+        plus the end of equilibration (the start of the measurement window)."""
         r = self.config.run
         t_end = r.equilibrate + r.duration
         k = np.arange(1, int(math.floor(t_end / r.sample_every + 1e-9)) + 1)
         t = np.union1d(k * r.sample_every, [r.equilibrate, t_end])
         return t[t > 0]
 
+    def sync_times(self) -> np.ndarray:
+        """Synchronisation (exact restart) points of a config run: multiples of
+        run.checkpoint_every (default 10 x sample_every), the end of equilibration and the end.
+        A checkpoint taken at one of them resumes bit for bit."""
+        r = self.config.run
+        t_end = r.equilibrate + r.duration
+        every = r.sync_every
+        k = np.arange(1, int(math.floor(t_end / every + 1e-9)) + 1)
+        t = np.union1d(k * every, [r.equilibrate, t_end])
+        return t[t > 0]
+
     def run_config(self) -> dict[str, Any]:
-        """Equilibrate, measure for `duration` with samples every `sample_every`, return summary()."""
+        """Equilibrate, measure for `duration` with samples every `sample_every` (callbacks are
+        called at each sample of the measurement window), return summary()."""
         r = self.config.run
         samples: list[Snapshot] = []
         cpu0 = _time.process_time()
+        sync_set = set(self.sync_times().tolist())
+        times = np.union1d(self.sample_times(), self.sync_times())
+        sample_set = set(self.sample_times().tolist())
         measuring = False
-        for t in self.sample_times():
+        self._measure_positions = []
+        for t in times.tolist():
             if t <= self.time:
                 continue
-            self.run(until=float(t))
+            self.run(until=t, sync=t in sync_set)
+            if t not in sample_set:
+                continue
             if not measuring and t >= r.equilibrate - 1e-12:
                 measuring = True
                 samples.append(self.snapshot())
-                self._measure_positions = []
                 continue
             if measuring:
                 samples.append(self.snapshot())

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "vibrobed/calendar_queue.hpp"
@@ -77,8 +78,13 @@ class Engine {
          const std::vector<double>& vx, const std::vector<double>& vy,
          const std::vector<double>& r);
 
-  // Runs all events with time <= t, then synchronises every disk at t and rebuilds the queue.
-  void run_until(double t);
+  // Runs all events with time <= t and sets the clock to t. With sync (the default) every disk
+  // is then advanced to t and the queue rebuilt: a restart point. Without, disks keep their
+  // local clocks (observables still extrapolate to t): cheaper sampling, not a restart point.
+  void run_until(double t, bool sync = true);
+  // Executes exactly one event (tests, debugging): (kind, time, disk id, partner id or -1);
+  // kind 0 is a stale check, 1 pair, 2 crossing, 3 floor, 4 lid.
+  std::tuple<int, double, std::int32_t, std::int32_t> step();
   // Runs until `n` more pair collisions happened, then synchronises at the last event time.
   void run_collisions(std::uint64_t n);
 
@@ -146,6 +152,10 @@ class Engine {
 
   template <bool kUntilTime>
   void loop(double t_stop, std::uint64_t pair_target);
+  EventKind process_next();
+  void guard_check();
+  struct LastEvent { EventKind kind; std::int32_t i, j; };
+  LastEvent last_event_{EventKind::None, -1, -1};
   void do_pair(std::int32_t i, std::int32_t j);
   void do_cross(std::int32_t i, int dir);
   void do_floor(std::int32_t i);
