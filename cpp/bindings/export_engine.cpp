@@ -78,6 +78,7 @@ nb::dict acc_dict(const vibrobed::Accumulators& a) {
   d["virial"] = a.virial; d["kinetic_integral"] = a.kinetic_integral;
   d["energy_lost_pairs"] = a.energy_lost_pairs; d["energy_in_floor"] = a.energy_in_floor;
   d["energy_lost_floor"] = a.energy_lost_floor;
+  d["floor_impulse"] = a.floor_impulse;
   return d;
 }
 
@@ -194,6 +195,7 @@ void export_engine(nb::module_& m) {
              s.acc.energy_lost_pairs = nb::cast<double>(ad["energy_lost_pairs"]);
              s.acc.energy_in_floor = nb::cast<double>(ad["energy_in_floor"]);
              s.acc.energy_lost_floor = nb::cast<double>(ad["energy_lost_floor"]);
+             s.acc.floor_impulse = nb::cast<double>(ad["floor_impulse"]);
              e.set_state(s);
            }, "d"_a, "Restore a state from get_state(); rebuilds the queue deterministically.");
 }

@@ -456,6 +456,7 @@ void Engine::do_floor(std::int32_t i) {
     const double vy_new = (1.0 + ew) * vw - ew * d.vy;
     acc_.energy_in_floor += (vy_new - d.vy) * vw;
     acc_.energy_lost_floor += 0.5 * (1.0 - ew * ew) * u * u;
+    acc_.floor_impulse += vy_new - d.vy;
     d.vy = vy_new;
     // The contact lands on the floor surface: remove round-off below it.
     const double contact = cfg_.floor.height(now_) + d.r;

@@ -61,6 +61,7 @@ struct Accumulators {
   double energy_lost_pairs = 0.0;
   double energy_in_floor = 0.0;    // work done by the floor on the disks
   double energy_lost_floor = 0.0;
+  double floor_impulse = 0.0;      // total upward momentum given by the floor (time average: weight)
 };
 
 // Everything needed to continue a run bit for bit (taken at a synchronisation point).
