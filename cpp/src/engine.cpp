@@ -97,7 +97,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
         double sx = 0.0;
         if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
         else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }
-        for (std::int32_t j = head_[ncy * nx_ + ncx]; j >= 0; j = next_[j]) {
+        for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = next_[j]) {
           if (j <= i) continue;
           const Disk& b = disks_[j];
           const double ddx = b.x + sx - a.x, ddy = b.y + sy - a.y, s = a.r + b.r;
@@ -133,7 +133,8 @@ void Engine::setup_grid() {
     ny_ = 2 + std::max(0, static_cast<int>(std::floor((top - y1_) / hy_)));
     if (static_cast<double>(nx_) * ny_ > 4e8) throw std::invalid_argument("height: cell grid too large");
   }
-  head_.assign(static_cast<std::size_t>(nx_) * ny_, -1);
+  tiles_x_ = (nx_ + 3) / 4;
+  head_.assign(static_cast<std::size_t>(tiles_x_) * ((ny_ + 3) / 4) * 16, -1);
   next_.assign(static_cast<std::size_t>(n_), -1);
 }
 
@@ -162,7 +163,7 @@ double Engine::row_hi(int cy) const {
 }
 
 void Engine::cell_insert(std::int32_t i, int cx, int cy) {
-  const int c = cy * nx_ + cx;
+  const int c = cell_index(cx, cy);
   next_[i] = head_[c];
   head_[c] = i;
   disks_[i].cx = cx;
@@ -192,7 +193,7 @@ void Engine::sort_by_cell() {
   std::vector<int> cell_of(n_);
   for (std::int32_t k = 0; k < n_; ++k) {
     const Disk& d = disks_[k];
-    cell_of[k] = cell_y_of(d.y) * nx_ + cell_x_of(d.x);
+    cell_of[k] = cell_index(cell_x_of(d.x), cell_y_of(d.y));
     ++start[cell_of[k] + 1];
     slot_of_id[id_[k]] = k;
   }
@@ -253,7 +254,7 @@ void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
   }
   const Disk& a = disks_[i];
   const double g = cfg_.g;
-  for (std::int32_t j = head_[ncy * nx_ + ncx]; j >= 0; j = next_[j]) {
+  for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = next_[j]) {
     if (j == i) continue;
     const Disk& b = disks_[j];
     const double dt = now_ - b.t;
@@ -433,7 +434,7 @@ void Engine::do_cross(std::int32_t i, int dir) {
   Disk& d = disks_[i];
   advance(d, now_, cfg_.g);
   int cx = d.cx, cy = d.cy;
-  cell_remove(i, cy * nx_ + cx);
+  cell_remove(i, cell_index(cx, cy));
   switch (dir) {
     case 0: if (++cx == nx_) { cx = 0; d.x -= cfg_.width; } break;
     case 1: if (--cx < 0) { cx = nx_ - 1; d.x += cfg_.width; } break;
@@ -549,6 +550,14 @@ void Engine::loop(double t_stop, std::uint64_t pair_target) {
       if (queue_.top_time() == kNever) break;
     }
     process_next();
+    // The next events' disks and plans are needed soon: start loading them now (the event
+    // order is random in space, so each event otherwise starts with cache misses).
+    for (std::size_t u = 0; u < 3; ++u) {
+      const std::int32_t k = queue_.upcoming(u);
+      if (k < 0) break;
+      __builtin_prefetch(&disks_[k]);
+      __builtin_prefetch(&plans_[k]);
+    }
     if (counters_.events - guard_events_ >= window) guard_check();
   }
 }
@@ -713,7 +722,7 @@ std::vector<std::string> Engine::check_invariants(double tol) const {
   for (std::size_t c = 0; c < head_.size(); ++c)
     for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) {
       ++seen[j];
-      if (disks_[j].cy * nx_ + disks_[j].cx != static_cast<int>(c)) add("cell list: disk " + std::to_string(id_[j]) + " in the wrong list");
+      if (cell_index(disks_[j].cx, disks_[j].cy) != static_cast<int>(c)) add("cell list: disk " + std::to_string(id_[j]) + " in the wrong list");
     }
   for (std::int32_t i = 0; i < n_; ++i)
     if (seen[i] != 1) add("cell list: disk " + std::to_string(id_[i]) + " listed " + std::to_string(seen[i]) + " times");

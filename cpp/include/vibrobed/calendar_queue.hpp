@@ -48,6 +48,8 @@ class CalendarQueue {
 
   double top_time() const { return heap_.empty() ? kInf : heap_[0].t; }
   std::int32_t top_id() const { return heap_.empty() ? 0 : heap_[0].id; }
+  // Ids of the next few events of the current bucket (for prefetching); -1 if none.
+  std::int32_t upcoming(std::size_t k) const { return k < heap_.size() ? heap_[k].id : -1; }
   std::int32_t size() const { return n_; }
   double time_of(std::int32_t id) const { return time_[id]; }
   std::size_t bytes() const {
@@ -85,7 +87,7 @@ class CalendarQueue {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr std::int64_t kFar = std::numeric_limits<std::int64_t>::max();
   static constexpr std::int32_t kNone = -3, kHeap = -1, kOver = -2;
-  static constexpr double kPerBucket = 2.0, kHorizon = 8.0;
+  static constexpr double kPerBucket = 4.0, kHorizon = 8.0;
   struct Node { double t; std::int32_t id; };
   static bool less(const Node& a, const Node& b) { return a.t < b.t || (a.t == b.t && a.id < b.id); }
 

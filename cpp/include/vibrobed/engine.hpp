@@ -136,6 +136,11 @@ class Engine {
   int cell_y_of(double y) const;
   double row_lo(int cy) const;
   double row_hi(int cy) const;
+  // Cells are numbered in 4 x 4 tiles so that a 3 x 3 neighbourhood spans few memory regions
+  // (the storage order of the disks follows this numbering, see sort_by_cell).
+  int cell_index(int cx, int cy) const {
+    return (((cy >> 2) * tiles_x_ + (cx >> 2)) << 4) | ((cy & 3) << 2) | (cx & 3);
+  }
   double col_lo(int cx) const { return cx * hx_; }
   double col_hi(int cx) const { return cx == nx_ - 1 ? cfg_.width : (cx + 1) * hx_; }
   void cell_insert(std::int32_t i, int cx, int cy);
@@ -176,7 +181,7 @@ class Engine {
   CalendarQueue queue_;
 #endif
   // cell grid: singly linked lists, head per cell
-  int nx_ = 0, ny_ = 0;
+  int nx_ = 0, ny_ = 0, tiles_x_ = 0;
   double hx_ = 0.0, hy_ = 0.0, y1_ = 0.0;  // bed: row 0 is (-inf, y1), row k >= 1 starts at y1+(k-1)hy
   double r_max_ = 0.0;
   std::vector<std::int32_t, HugeAlloc<std::int32_t>> head_, next_;
