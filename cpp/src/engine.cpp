@@ -70,7 +70,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
       if (!(y[i] - r[i] >= yw)) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
       if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height)) need(false, "positions: " + id() + " is above the lid");
     }
-    disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1};
+    disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1, -1};
     r_max_ = std::max(r_max_, r[i]);
   }
   if (cfg_.geometry == Geometry::Bed && cfg_.lid) {
@@ -97,7 +97,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
         double sx = 0.0;
         if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
         else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }
-        for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = next_[j]) {
+        for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = disks_[j].next) {
           if (j <= i) continue;
           const Disk& b = disks_[j];
           const double ddx = b.x + sx - a.x, ddy = b.y + sy - a.y, s = a.r + b.r;
@@ -135,7 +135,6 @@ void Engine::setup_grid() {
   }
   tiles_x_ = (nx_ + 3) / 4;
   head_.assign(static_cast<std::size_t>(tiles_x_) * ((ny_ + 3) / 4) * 16, -1);
-  next_.assign(static_cast<std::size_t>(n_), -1);
 }
 
 int Engine::cell_x_of(double x) const {
@@ -164,15 +163,15 @@ double Engine::row_hi(int cy) const {
 
 void Engine::cell_insert(std::int32_t i, int cx, int cy) {
   const int c = cell_index(cx, cy);
-  next_[i] = head_[c];
+  disks_[i].next = head_[c];
   head_[c] = i;
   disks_[i].cx = cx;
   disks_[i].cy = cy;
 }
 void Engine::cell_remove(std::int32_t i, int c) {
   std::int32_t* link = &head_[c];
-  while (*link != i) link = &next_[*link];
-  *link = next_[i];
+  while (*link != i) link = &disks_[*link].next;
+  *link = disks_[i].next;
 }
 
 void Engine::rebuild_cells() {
@@ -254,7 +253,7 @@ void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
   }
   const Disk& a = disks_[i];
   const double g = cfg_.g;
-  for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = next_[j]) {
+  for (std::int32_t j = head_[cell_index(ncx, ncy)]; j >= 0; j = disks_[j].next) {
     if (j == i) continue;
     const Disk& b = disks_[j];
     const double dt = now_ - b.t;
@@ -678,7 +677,7 @@ double Engine::floor_height() const {
 }
 std::size_t Engine::bytes() const {
   return disks_.capacity() * sizeof(Disk) + plans_.capacity() * sizeof(Plan) +
-         last_collision_.capacity() * sizeof(double) + id_.capacity() * sizeof(std::int32_t) + next_.capacity() * sizeof(std::int32_t) +
+         last_collision_.capacity() * sizeof(double) + id_.capacity() * sizeof(std::int32_t) +
          head_.capacity() * sizeof(std::int32_t) + queue_.bytes();
 }
 
@@ -720,7 +719,7 @@ std::vector<std::string> Engine::check_invariants(double tol) const {
   }
   std::vector<int> seen(n_, 0);
   for (std::size_t c = 0; c < head_.size(); ++c)
-    for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) {
+    for (std::int32_t j = head_[c]; j >= 0; j = disks_[j].next) {
       ++seen[j];
       if (cell_index(disks_[j].cx, disks_[j].cy) != static_cast<int>(c)) add("cell list: disk " + std::to_string(id_[j]) + " in the wrong list");
     }

@@ -184,7 +184,7 @@ class Engine {
   int nx_ = 0, ny_ = 0, tiles_x_ = 0;
   double hx_ = 0.0, hy_ = 0.0, y1_ = 0.0;  // bed: row 0 is (-inf, y1), row k >= 1 starts at y1+(k-1)hy
   double r_max_ = 0.0;
-  std::vector<std::int32_t, HugeAlloc<std::int32_t>> head_, next_;
+  std::vector<std::int32_t, HugeAlloc<std::int32_t>> head_;  // first disk of each cell list
   Counters counters_;
   Accumulators acc_;
   double kinetic_ = 0.0;  // tracked incrementally between synchronisations (box observables)

@@ -15,7 +15,10 @@ struct Disk {
   double r;      // radius (polydisperse-ready)
   unsigned count;  // collisions undergone; a stored prediction is stale once its partner's changes
   int cx, cy;      // current cell, maintained by crossing events (never recomputed on the hot path)
+  int next;        // next disk in the same cell's list (-1: last): in the record, so walking a
+                   // cell touches only the cache lines the prediction needs anyway
 };
+static_assert(sizeof(Disk) == 64, "a disk record is one cache line");
 
 inline void advance(Disk& d, double t, double g) {
   const double dt = t - d.t;
