@@ -209,27 +209,40 @@ def export(file: str, out: str, frames: tuple[int, ...]) -> None:
     click.echo(f"{out}: {n} frames")
 
 
-# --- command `run` (engine) -------------------------------------------------------------------
+# --- command `run` (engine + runner) ----------------------------------------------------------
 @main.command("run")
 @click.argument("config_path", metavar="CONFIG.toml", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
-def run_command(config_path: str, as_json: bool) -> None:
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="H5MD output file (frames, observables, profiles, summary); checkpoints go to FILE.ckpt.")
+@click.option("--resume", is_flag=True, help="Continue the run of --out from its checkpoint, appending to it.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing --out file (and its checkpoint).")
+@click.option("--no-progress", is_flag=True, help="No progress bar (it is off anyway when not on a terminal).")
+@click.option("--checkpoint-every", type=float, default=None,
+              help="Simulated time between checkpoints (sets run.checkpoint_every) [10 x sample_every].")
+def run_command(config_path: str, as_json: bool, out: str | None, resume: bool, overwrite: bool,
+                no_progress: bool, checkpoint_every: float | None) -> None:
     """Run one simulation described by CONFIG.toml and print its summary."""
     from vibrobed.config import ConfigError
-    from vibrobed.simulation import Simulation, SimulationStuck
+    from vibrobed.runner import OutputExists, ResumeError, run
+    from vibrobed.simulation import SimulationStuck
 
+    if resume and overwrite:
+        raise click.UsageError("--resume and --overwrite exclude each other")
+    if resume and out is None:
+        raise click.UsageError("--resume needs --out FILE.h5 (the output of the run to continue)")
     try:
-        sim = Simulation(config_path)
-        summary = sim.run_config()
-    except ConfigError as err:
+        result = run(config_path, out, resume=resume, overwrite=overwrite, checkpoint_every=checkpoint_every,
+                     progress=False if no_progress else None)
+    except (ConfigError, OutputExists, ResumeError, SimulationStuck) as err:
         raise click.ClickException(str(err)) from None
-    except SimulationStuck as err:
-        raise click.ClickException(str(err)) from None
+    summary = dict(result.summary)
+    summary["cpu_seconds"] = result.cpu_seconds
     if as_json:
         click.echo(json.dumps(summary))
     else:
         for key, value in summary.items():
-            click.echo(f"{key:>16}: {value}")
+            click.echo(f"{key:>24}: {value}")
 
 
 if __name__ == "__main__":

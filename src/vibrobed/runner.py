@@ -1,0 +1,364 @@
+"""Run one config to completion: equilibrate, measure, write H5MD, checkpoint, resume.
+
+`run(config, out=...)` drives a `Simulation` over the config's schedule (the union of its sample
+times and synchronisation times, the same schedule as `Simulation.run_config`). A bed run feeds
+every sample to a `BedAccumulator`, appends the sample's observables to the H5MD file, writes a
+frame every `output.frame_every`, and at every synchronisation point (multiples of
+`run.checkpoint_every`, the end of equilibration, the end) writes the profiles and an atomic
+checkpoint: engine state + accumulator state + writer position. A killed run resumed from that
+checkpoint (`resume=True`) truncates whatever was appended after the checkpoint time and
+continues bit for bit, because the engine state at a synchronisation point determines the rest
+of the trajectory and the schedule depends on the config alone.
+
+The config TOML may carry an `[output]` table (read here, not by `vibrobed.config`, whose models
+forbid unknown keys): `frame_every` (simulated time between frames; default the checkpoint
+interval). It is removed before the rest is validated and recorded under /parameters with it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time as _time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from vibrobed.analysis import BedAccumulator, default_z_edges, engine_counters
+from vibrobed.config import Config, ConfigError, parse_config
+from vibrobed.io import H5MDWriter, load_checkpoint, save_checkpoint
+from vibrobed.progress import RunProgress
+from vibrobed.simulation import Simulation
+
+__all__ = [
+    "OutputConfig",
+    "RunSpec",
+    "RunResult",
+    "OutputExists",
+    "ResumeError",
+    "load_run_spec",
+    "run",
+    "checkpoint_path",
+    "schedule",
+]
+
+_CHECKPOINT_KIND = "vibrobed-run-1"
+
+
+class OutputExists(FileExistsError):
+    """The output file exists and neither resume nor overwrite was asked for."""
+
+
+class ResumeError(RuntimeError):
+    """A run cannot be resumed (no checkpoint, different config, different file)."""
+
+
+class OutputConfig(BaseModel):
+    """The `[output]` table of a run config."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    frame_every: Optional[float] = Field(
+        default=None, gt=0, description="simulated time between particle frames; default run.checkpoint_every"
+    )
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A validated simulation config plus the runner's output options."""
+
+    config: Config
+    output: OutputConfig = field(default_factory=OutputConfig)
+
+    def resolved(self) -> dict[str, Any]:
+        """The fully resolved configuration as a JSON-friendly dict (what /parameters records)."""
+        d = self.config.model_dump(mode="json")
+        d["output"] = self.output.model_dump(mode="json")
+        d["output"]["frame_every"] = self.frame_every
+        return d
+
+    @property
+    def frame_every(self) -> float:
+        return self.output.frame_every if self.output.frame_every is not None else self.config.run.sync_every
+
+
+def _format_output_error(err: ValidationError) -> str:
+    lines = [f"output.{'.'.join(str(p) for p in e['loc'])}: {e['msg']}" for e in err.errors()]
+    return "invalid configuration:\n  " + "\n  ".join(lines)
+
+
+def load_run_spec(source: RunSpec | Config | dict | str | Path, *, checkpoint_every: float | None = None) -> RunSpec:
+    """Read a TOML path (or take a mapping / Config) into a RunSpec; ConfigError names the field.
+
+    `checkpoint_every` overrides `run.checkpoint_every` (it fixes the synchronisation points,
+    so it is part of the run's identity and is recorded with the config).
+    """
+    if isinstance(source, RunSpec):
+        spec = source
+    else:
+        if isinstance(source, (str, Path)):
+            p = Path(source)
+            try:
+                with p.open("rb") as fh:
+                    data: Any = tomllib.load(fh)
+            except FileNotFoundError:
+                raise ConfigError(f"config file not found: {p}") from None
+            except tomllib.TOMLDecodeError as err:
+                raise ConfigError(f"{p}: not valid TOML: {err}") from None
+        elif isinstance(source, Config):
+            data = source.model_dump()
+        else:
+            data = dict(source)
+        output = data.pop("output", {}) if isinstance(data, dict) else {}
+        try:
+            out_cfg = OutputConfig.model_validate(output)
+        except ValidationError as err:
+            raise ConfigError(_format_output_error(err)) from None
+        spec = RunSpec(parse_config(data), out_cfg)
+    if checkpoint_every is not None:
+        if not (math.isfinite(checkpoint_every) and checkpoint_every > 0):
+            raise ConfigError(f"checkpoint_every: must be a positive finite time, got {checkpoint_every}")
+        d = spec.config.model_dump()
+        d["run"]["checkpoint_every"] = float(checkpoint_every)
+        spec = RunSpec(parse_config(d), spec.output)
+    return spec
+
+
+@dataclass
+class RunResult:
+    """What a finished run returns."""
+
+    summary: dict[str, Any]
+    out: Optional[Path]
+    checkpoint: Optional[Path]
+    resumed_from: Optional[float]  # checkpoint time a resumed run started from
+    cpu_seconds: float
+    events: int  # engine events processed by this process
+
+
+def checkpoint_path(out: str | Path) -> Path:
+    """Default checkpoint file of an output file: `<out>.ckpt` next to it."""
+    return Path(f"{os.fspath(out)}.ckpt")
+
+
+def schedule(sim: Simulation) -> tuple[np.ndarray, set[float], set[float]]:
+    """(all stop times, sample times, sync times) of a config run, as `Simulation.run_config` uses."""
+    samples, syncs = sim.sample_times(), sim.sync_times()
+    return np.union1d(samples, syncs), set(samples.tolist()), set(syncs.tolist())
+
+
+def _frame_due(t: float, t_prev: float, every: float) -> bool:
+    """A frame at the first sample at or after each multiple of `every` (depends on times only)."""
+    return math.floor(t / every + 1e-9) > math.floor(t_prev / every + 1e-9)
+
+
+def _engine_state(sim: Simulation) -> dict[str, Any]:
+    return {k: v for k, v in sim.get_state().items() if k not in ("config", "seed")}
+
+
+def _bed_accumulator(sim: Simulation) -> BedAccumulator:
+    c = sim.config
+    d = c.drive_or_default
+    A = d.amplitude if d.waveform != "static" else 0.0
+    U0 = d.U0 if d.waveform != "static" else 0.0
+    z_max = sim.height - 0.5 * c.physics.sigma
+    return BedAccumulator(
+        c.system.n_disks, sim.width, c.physics.sigma, c.physics.g, c.physics.e, U0,
+        radius=sim.radii(), z_edges=default_z_edges(c.physics.sigma, z_max, A),
+        measure_from=c.run.equilibrate, n_blocks=_n_blocks(sim),
+    )
+
+
+def _n_blocks(sim: Simulation) -> int:
+    """16 blocks when the window holds enough samples (BedAccumulator needs >= n_blocks)."""
+    r = sim.config.run
+    n = int(math.floor(r.duration / r.sample_every + 1e-9))
+    return max(2, min(16, n))
+
+
+def _bed_summary(sim: Simulation, acc: BedAccumulator) -> dict[str, Any]:
+    s = {"system": "bed"}
+    s.update(acc.summary())
+    c = sim.counters()
+    s["events_total"] = int(c["events"])
+    d = sim.config.drive_or_default
+    s["waveform"] = d.waveform
+    return s
+
+
+def _json_ready(d: dict) -> dict:
+    return json.loads(json.dumps(d, default=lambda o: o.item() if isinstance(o, np.generic) else str(o)))
+
+
+def run(
+    source: RunSpec | Config | dict | str | Path,
+    out: str | Path | None = None,
+    *,
+    resume: bool = False,
+    overwrite: bool = False,
+    checkpoint: str | Path | None = None,
+    checkpoint_every: float | None = None,
+    progress: bool | None = None,
+) -> RunResult:
+    """Run a config to completion and return its summary.
+
+    out: H5MD file (None: no file, no checkpoint). An existing `out` is an error (OutputExists)
+    unless `resume` (continue from `checkpoint`, default `<out>.ckpt`, appending to `out`) or
+    `overwrite` (start afresh). progress: True/False, or None for 'only on a terminal'.
+    A bed run writes frames, observables, profiles and the summary; a box run (no bed
+    observables) writes frames and T/E at its samples and cannot be resumed.
+    """
+    spec = load_run_spec(source, checkpoint_every=checkpoint_every)
+    if resume and overwrite:
+        raise ValueError("resume and overwrite: give at most one")
+    out_path = Path(out) if out is not None else None
+    ck_path = Path(checkpoint) if checkpoint is not None else (checkpoint_path(out_path) if out_path else None)
+    if resume and out_path is None:
+        raise ResumeError("resume: needs the output file (--out) of the run to continue")
+    if out_path is not None and out_path.exists() and not (resume or overwrite):
+        raise OutputExists(
+            f"{out_path}: exists; pass --resume to continue that run from its checkpoint "
+            "or --overwrite to replace it"
+        )
+    if spec.config.system.kind == "box":
+        if resume:
+            raise ResumeError("resume: only bed runs are checkpointed; rerun the box config (it is fast)")
+        return _run_box(spec, out_path, progress)
+    return _run_bed(spec, out_path, ck_path, resume, progress)
+
+
+def _check_resume(spec: RunSpec, meta: dict, ck_path: Path) -> RunSpec:
+    """Same config as the checkpointed run; an unset checkpoint interval is taken from it."""
+    if meta.get("kind") != _CHECKPOINT_KIND:
+        raise ResumeError(f"{ck_path}: not a vibrobed run checkpoint")
+    saved = json.loads(meta["config_json"])
+    mine = spec.resolved()
+    if mine["run"]["checkpoint_every"] is None and saved["run"]["checkpoint_every"] is not None:
+        spec = load_run_spec(spec, checkpoint_every=saved["run"]["checkpoint_every"])
+        mine = spec.resolved()
+    if mine != saved:
+        diffs = [
+            f"{sec}.{k}: checkpoint {saved.get(sec, {}).get(k)!r}, now {v!r}"
+            for sec, body in mine.items() if isinstance(body, dict)
+            for k, v in body.items() if saved.get(sec, {}).get(k) != v
+        ]
+        raise ResumeError(f"{ck_path}: the checkpoint belongs to a different config ({'; '.join(diffs) or 'sections differ'})")
+    return spec
+
+
+def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool, progress: bool | None) -> RunResult:
+    t_start = 0.0
+    meta: dict[str, Any] = {}
+    if resume:
+        if ck_path is None or not ck_path.exists():
+            raise ResumeError(f"{ck_path}: no checkpoint to resume from (the run stopped before its first one)")
+        sections, meta = load_checkpoint(ck_path)
+        spec = _check_resume(spec, meta, ck_path)
+        if not out.exists():
+            raise ResumeError(f"{out}: the output file of the checkpointed run is missing")
+    sim = Simulation(spec.config)
+    if resume:
+        state = dict(sections["engine"])
+        state["config"] = sim.config.model_dump(mode="json")
+        sim.set_state(state)
+        acc = BedAccumulator.from_state_dict(sections["accumulator"])
+        t_start = float(meta["time"])
+        if sim.time != t_start:
+            raise ResumeError(f"{ck_path}: engine time {sim.time} differs from the checkpoint time {t_start}")
+    else:
+        acc = _bed_accumulator(sim)
+        if ck_path is not None and ck_path.exists():
+            ck_path.unlink()  # a stale checkpoint must never be resumed into this new file
+    times, sample_set, sync_set = schedule(sim)
+    r = spec.config.run
+    t_end = r.equilibrate + r.duration
+    frame_every = spec.frame_every
+    params = spec.resolved()
+    writer = None
+    if out is not None:
+        if resume:
+            writer = H5MDWriter(out, mode="a", n_disks=sim.n_disks, width=sim.width, kind="bed", resume_time=t_start)
+        else:
+            writer = H5MDWriter(out, mode="w", n_disks=sim.n_disks, width=sim.width, kind="bed",
+                                radius=sim.radii(), sigma=spec.config.physics.sigma, parameters=params,
+                                seed=r.seed)
+            writer.write_frame(0, 0.0, sim.positions(), sim.velocities(), floor_y=sim.engine.floor_height)
+    cpu0 = _time.process_time()
+    events0 = sim.counters()["events"]
+    step = int(np.searchsorted(times, t_start, side="right"))  # index of the next stop
+    t_prev_sample = max([t for t in sample_set if t <= t_start], default=0.0)
+    try:
+        with RunProgress(t_end, t_start if t_start < t_end else t_end - 1.0, enabled=progress) as bar:
+            for k in range(step, times.size):
+                t = float(times[k])
+                sim.run(until=t, sync=t in sync_set)
+                if t in sample_set:
+                    pos, vel = sim.positions(), sim.velocities()
+                    sigma = spec.config.physics.sigma
+                    acc.add_sample(t, pos[:, 1] - 0.5 * sigma, vel, engine_counters(sim.counters(), sim.accumulators()))
+                    if writer is not None:
+                        writer.write_observables(k + 1, t, acc.last_sample())
+                        if _frame_due(t, t_prev_sample, frame_every) or t == t_end:
+                            writer.write_frame(k + 1, t, pos, vel, floor_y=sim.engine.floor_height)
+                    t_prev_sample = t
+                if t in sync_set and writer is not None:
+                    if acc.n_measured >= 1:
+                        writer.write_profiles(acc.profiles())
+                    save_checkpoint(
+                        ck_path,
+                        {"engine": _engine_state(sim), "accumulator": acc.state_dict()},
+                        meta={"kind": _CHECKPOINT_KIND, "time": t, "step": k + 1, "frames": writer.n_frames,
+                              "config_json": json.dumps(params, sort_keys=True)},
+                    )
+                bar.update(t, sim.counters()["events"])
+        summary = _json_ready(_bed_summary(sim, acc))
+        if writer is not None:
+            writer.write_profiles(acc.profiles())
+            writer.write_summary(summary)
+    finally:
+        if writer is not None:
+            writer.close()
+    return RunResult(summary, out, ck_path if out is not None else None, t_start if resume else None,
+                     _time.process_time() - cpu0, int(sim.counters()["events"] - events0))
+
+
+def _run_box(spec: RunSpec, out: Path | None, progress: bool | None) -> RunResult:
+    """A periodic box: Simulation.run_config (its summary: Z, collision_rate, T, energy_drift);
+    frames and T/E at every measured sample go to `out`."""
+    sim = Simulation(spec.config)
+    r = spec.config.run
+    writer = None
+    if out is not None:
+        writer = H5MDWriter(out, mode="w", n_disks=sim.n_disks, width=sim.width, height=sim.height, kind="box",
+                            radius=sim.radii(), sigma=spec.config.physics.sigma, parameters=spec.resolved(),
+                            seed=r.seed)
+        writer.write_frame(0, 0.0, sim.positions(), sim.velocities())
+    cpu0 = _time.process_time()
+    t_end = r.equilibrate + r.duration
+    state = {"k": 0, "t_prev": 0.0}
+    with RunProgress(t_end, enabled=progress) as bar:
+        def on_sample(s: Simulation) -> None:
+            state["k"] += 1
+            t = s.time
+            if writer is not None:
+                writer.write_observables(state["k"], t, {"T": s.temperature(), "E": s.total_energy(),
+                                                         "pair_collisions": s.counters()["pair"]})
+                if _frame_due(t, state["t_prev"], spec.frame_every) or t == t_end:
+                    writer.write_frame(state["k"], t, s.positions(), s.velocities())
+            state["t_prev"] = t
+            bar.update(t, s.counters()["events"])
+
+        sim.add_callback(on_sample)
+        try:
+            summary = _json_ready(sim.run_config())
+            summary.pop("cpu_seconds", None)
+            if writer is not None:
+                writer.write_summary(summary)
+        finally:
+            if writer is not None:
+                writer.close()
+    return RunResult(summary, out, None, None, _time.process_time() - cpu0, int(sim.counters()["events"]))
