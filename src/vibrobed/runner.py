@@ -165,7 +165,9 @@ def _bed_accumulator(sim: Simulation) -> BedAccumulator:
     d = c.drive_or_default
     A = d.amplitude if d.waveform != "static" else 0.0
     U0 = d.U0 if d.waveform != "static" else 0.0
-    z_max = sim.height - 0.5 * c.physics.sigma
+    # the engine's nominal height (initial lattice + 10 sigma + 5 T/g) plus 20 sigma of tail: the
+    # exact nu(z) then holds all but a negligible fraction of the disk area of a driven bed
+    z_max = sim.height + 20.0 * c.physics.sigma
     return BedAccumulator(
         c.system.n_disks, sim.width, c.physics.sigma, c.physics.g, c.physics.e, U0,
         radius=sim.radii(), z_edges=default_z_edges(c.physics.sigma, z_max, A),
