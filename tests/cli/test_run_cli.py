@@ -210,3 +210,29 @@ def test_bad_checkpoint_interval_is_named(tmp_path):
     cfg.write_text(BED)
     res = invoke(cfg, "--checkpoint-every", "-2")
     assert res.exit_code != 0 and "checkpoint_every" in res.output
+
+
+def test_examples_are_the_central_bed():
+    from pathlib import Path
+
+    from vibrobed.runner import load_run_spec
+
+    root = Path(__file__).resolve().parents[2] / "examples"
+    for name, n_min in (("bed.toml", 3200), ("bed-quick.toml", 300)):
+        c = load_run_spec(root / name).config
+        assert c.system.kind == "bed" and c.system.n_disks >= n_min
+        assert c.system.n_disks / c.system.width == pytest.approx(3.2)
+        assert (c.physics.e, c.physics.g, c.drive.waveform) == (0.95, 1.0, "symmetric-sawtooth")
+
+
+def test_resume_takes_the_checkpoint_interval_of_the_run(tmp_path):
+    cfg = tmp_path / "b.toml"
+    cfg.write_text(BED.replace("checkpoint_every = 20.0\n", "").replace("duration = 160.0", "duration = 20.0")
+                   .replace("equilibrate = 40.0", "equilibrate = 5.0"))
+    out = tmp_path / "b.h5"
+    assert invoke(cfg, "--out", out, "--checkpoint-every", "5").exit_code == 0
+    with H5MDReader(out) as r:
+        assert r.parameters["run"]["checkpoint_every"] == 5.0
+    assert invoke(cfg, "--out", out, "--resume").exit_code == 0
+    res = invoke(cfg, "--out", out, "--resume", "--checkpoint-every", "2")
+    assert res.exit_code != 0 and "run.checkpoint_every" in res.output

@@ -13,13 +13,13 @@ import pytest
 
 from vibrobed.io import H5MDReader, load_checkpoint, read_h5md
 
-# 320 disks, N = 3.2, e = 0.95: about 4 s of CPU. A frame at every sample, so the writer is
+# 200 disks, N = 3.2, e = 0.95: about 2 s of CPU per run. A frame at every sample, so the writer is
 # almost always in the middle of an append when the kill arrives.
 CONFIG = """
 [system]
 kind = "bed"
-n_disks = 320
-width = 100.0
+n_disks = 200
+width = 62.5
 [physics]
 e = 0.95
 tc = 1e-5
@@ -30,7 +30,7 @@ amplitude = 0.01
 [run]
 seed = 7
 equilibrate = 20.0
-duration = 140.0
+duration = 100.0
 sample_every = 0.5
 checkpoint_every = 5.0
 [output]
