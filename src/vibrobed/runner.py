@@ -156,6 +156,15 @@ def _frame_due(t: float, t_prev: float, every: float) -> bool:
     return math.floor(t / every + 1e-9) > math.floor(t_prev / every + 1e-9)
 
 
+def _flush_observables(writer: H5MDWriter, pending: list[tuple[int, float, dict]]) -> None:
+    if not pending:
+        return
+    names = pending[0][2].keys()
+    writer.write_observables_batch([p[0] for p in pending], [p[1] for p in pending],
+                                   {name: [p[2][name] for p in pending] for name in names})
+    pending.clear()
+
+
 def _engine_state(sim: Simulation) -> dict[str, Any]:
     return {k: v for k, v in sim.get_state().items() if k not in ("config", "seed")}
 
@@ -289,6 +298,9 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
                                 radius=sim.radii(), sigma=spec.config.physics.sigma, parameters=params,
                                 seed=r.seed)
             writer.write_frame(0, 0.0, sim.positions(), sim.velocities(), floor_y=sim.engine.floor_height)
+    # Sample observables are appended in batches at the synchronisation points (one HDF5 append
+    # per name instead of one per sample): a kill loses only what a resume would truncate anyway.
+    pending: list[tuple[int, float, dict]] = []
     cpu0 = _time.process_time()
     events0 = sim.counters()["events"]
     step = int(np.searchsorted(times, t_start, side="right"))  # index of the next stop
@@ -303,11 +315,12 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
                     sigma = spec.config.physics.sigma
                     acc.add_sample(t, pos[:, 1] - 0.5 * sigma, vel, engine_counters(sim.counters(), sim.accumulators()))
                     if writer is not None:
-                        writer.write_observables(k + 1, t, acc.last_sample())
+                        pending.append((k + 1, t, acc.last_sample()))
                         if _frame_due(t, t_prev_sample, frame_every) or t == t_end:
                             writer.write_frame(k + 1, t, pos, vel, floor_y=sim.engine.floor_height)
                     t_prev_sample = t
                 if t in sync_set and writer is not None:
+                    _flush_observables(writer, pending)
                     if acc.n_measured >= 1:
                         writer.write_profiles(acc.profiles())
                     save_checkpoint(
@@ -319,6 +332,7 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
                 bar.update(t, sim.counters()["events"])
         summary = _json_ready(_bed_summary(sim, acc))
         if writer is not None:
+            _flush_observables(writer, pending)
             writer.write_profiles(acc.profiles())
             writer.write_summary(summary)
     finally:

@@ -83,6 +83,23 @@ def _append(g: h5py.Group, step: int, time: float, value) -> None:
         ds[n] = item
 
 
+def _append_many(g: h5py.Group, steps: np.ndarray, times: np.ndarray, values: np.ndarray) -> None:
+    """Append k entries at once (same order and torn-append safety as `_append`)."""
+    n = _length(g)
+    if n and not times[0] > g["time"][n - 1]:
+        raise ValueError(
+            f"time: {times[0]} is not after the last time {g['time'][n - 1]} written to {g.name}; "
+            "a resumed run must call truncate(checkpoint_time) first"
+        )
+    if values.shape[1:] != g["value"].shape[1:]:
+        raise ValueError(f"{g.name}: value shape {values.shape[1:]} does not match {g['value'].shape[1:]}")
+    k = times.shape[0]
+    for key, item in (("value", values), ("time", times), ("step", steps)):
+        ds = g[key]
+        ds.resize(n + k, axis=0)
+        ds[n : n + k] = item
+
+
 def _truncate(g: h5py.Group, time: float) -> int:
     """Drop entries with time > `time`; returns how many remain."""
     n = _length(g)
@@ -247,6 +264,30 @@ class H5MDWriter:
             if name in _RESERVED or "/" in name:
                 raise ValueError(f"observable name {name!r} is reserved or contains '/'")
             self._append_observable(name, int(step), float(time), value)
+        self._f.flush()
+
+    def write_observables_batch(self, steps, times, values: dict) -> None:
+        """Append k samples of several observables at once (values[name] has k rows) and flush.
+
+        Equivalent to k calls of write_observables, at a fraction of the HDF5 overhead."""
+        steps = np.asarray(steps, dtype=np.int64).ravel()
+        times = np.asarray(times, dtype=np.float64).ravel()
+        if steps.shape != times.shape:
+            raise ValueError(f"steps/times: lengths differ ({steps.size} and {times.size})")
+        if times.size == 0:
+            return
+        if times.size > 1 and not np.all(np.diff(times) > 0):
+            raise ValueError("times: must be strictly increasing")
+        obs = self._f["observables"]
+        for name, value in values.items():
+            if name in _RESERVED or "/" in name:
+                raise ValueError(f"observable name {name!r} is reserved or contains '/'")
+            arr = np.asarray(value, dtype=float)
+            if arr.ndim == 0 or arr.shape[0] != times.size:
+                raise ValueError(f"{name}: expected {times.size} rows, got shape {arr.shape}")
+            if name not in obs:
+                _create_timeseries(obs, name, arr.shape[1:])
+            _append_many(obs[name], steps, times, arr)
         self._f.flush()
 
     def write_profiles(self, profiles: dict) -> None:
