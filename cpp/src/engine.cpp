@@ -241,7 +241,7 @@ void Engine::synchronize() {
 
 // ---------------------------------------------------------------- prediction
 
-void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
+__attribute__((always_inline)) inline void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
   double sx = 0.0, sy = 0.0;
   if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
   else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }

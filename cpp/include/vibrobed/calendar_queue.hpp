@@ -19,11 +19,8 @@ class CalendarQueue {
   // time to the next event so that a bucket holds a few events: deterministic in the inputs.
   void build(const double* times, std::int32_t n, double now) {
     n_ = n;
-    time_.assign(times, times + n);
-    loc_.assign(n, kNone);
-    next_.assign(n, -1);
-    prev_.assign(n, -1);
-    slot_.assign(n, -1);
+    e_.assign(n, Entry{});
+    for (std::int32_t i = 0; i < n; ++i) e_[i].t = times[i];
     heap_.clear();
     double sum = 0.0;
     std::int64_t finite = 0;
@@ -51,16 +48,15 @@ class CalendarQueue {
   // Ids of the next few events of the current bucket (for prefetching); -1 if none.
   std::int32_t upcoming(std::size_t k) const { return k < heap_.size() ? heap_[k].id : -1; }
   std::int32_t size() const { return n_; }
-  double time_of(std::int32_t id) const { return time_[id]; }
+  double time_of(std::int32_t id) const { return e_[id].t; }
   std::size_t bytes() const {
-    return time_.capacity() * sizeof(double) +
-           (loc_.capacity() + next_.capacity() + prev_.capacity() + slot_.capacity() + head_.capacity()) *
-               sizeof(std::int32_t) + heap_.capacity() * sizeof(Node);
+    return e_.capacity() * sizeof(Entry) + head_.capacity() * sizeof(std::int32_t) +
+           heap_.capacity() * sizeof(Node);
   }
 
   void update(std::int32_t id, double t) {
     remove(id);
-    time_[id] = t;
+    e_[id].t = t;
     insert(id);
     settle();
   }
@@ -69,16 +65,16 @@ class CalendarQueue {
   bool consistent() const {
     std::vector<int> seen(n_, 0);
     double min_t = kInf;
-    for (std::int32_t i = 0; i < n_; ++i) min_t = std::fmin(min_t, time_[i]);
+    for (std::int32_t i = 0; i < n_; ++i) min_t = std::fmin(min_t, e_[i].t);
     for (std::size_t k = 0; k < heap_.size(); ++k) {
-      if (slot_[heap_[k].id] != static_cast<std::int32_t>(k) || loc_[heap_[k].id] != kHeap) return false;
-      if (heap_[k].t != time_[heap_[k].id]) return false;
+      if (e_[heap_[k].id].slot != static_cast<std::int32_t>(k) || e_[heap_[k].id].loc != kHeap) return false;
+      if (heap_[k].t != e_[heap_[k].id].t) return false;
       if (k > 0 && less(heap_[k], heap_[(k - 1) / 2])) return false;
       ++seen[heap_[k].id];
     }
     for (std::int64_t b = 0; b < nb_; ++b)
-      for (std::int32_t i = head_[b]; i >= 0; i = next_[i]) { ++seen[i]; if (loc_[i] != static_cast<std::int32_t>(b)) return false; }
-    for (std::int32_t i = overflow_; i >= 0; i = next_[i]) { ++seen[i]; if (loc_[i] != kOver) return false; }
+      for (std::int32_t i = head_[b]; i >= 0; i = e_[i].next) { ++seen[i]; if (e_[i].loc != static_cast<std::int32_t>(b)) return false; }
+    for (std::int32_t i = overflow_; i >= 0; i = e_[i].next) { ++seen[i]; if (e_[i].loc != kOver) return false; }
     for (std::int32_t i = 0; i < n_; ++i) if (seen[i] != 1) return false;
     return top_time() == min_t;
   }
@@ -98,29 +94,29 @@ class CalendarQueue {
   }
 
   void list_push(std::int32_t& head, std::int32_t id, std::int32_t loc) {
-    prev_[id] = -1;
-    next_[id] = head;
-    if (head >= 0) prev_[head] = id;
+    e_[id].prev = -1;
+    e_[id].next = head;
+    if (head >= 0) e_[head].prev = id;
     head = id;
-    loc_[id] = loc;
+    e_[id].loc = loc;
   }
   void list_unlink(std::int32_t& head, std::int32_t id) {
-    if (prev_[id] >= 0) next_[prev_[id]] = next_[id]; else head = next_[id];
-    if (next_[id] >= 0) prev_[next_[id]] = prev_[id];
+    if (e_[id].prev >= 0) e_[e_[id].prev].next = e_[id].next; else head = e_[id].next;
+    if (e_[id].next >= 0) e_[e_[id].next].prev = e_[id].prev;
   }
 
   void insert(std::int32_t id) {
-    const std::int64_t k = bucket_of(time_[id]);
+    const std::int64_t k = bucket_of(e_[id].t);
     if (k <= cur_) heap_push(id);
     else if (k < cycle_end_) list_push(head_[k & (nb_ - 1)], id, static_cast<std::int32_t>(k & (nb_ - 1)));
     else list_push(overflow_, id, kOver);
   }
   void remove(std::int32_t id) {
-    const std::int32_t l = loc_[id];
-    if (l == kHeap) heap_erase(slot_[id]);
+    const std::int32_t l = e_[id].loc;
+    if (l == kHeap) heap_erase(e_[id].slot);
     else if (l == kOver) list_unlink(overflow_, id);
     else if (l >= 0) list_unlink(head_[l], id);
-    loc_[id] = kNone;
+    e_[id].loc = kNone;
   }
 
   // Make the heap hold the earliest events: advance through empty buckets, refill from overflow.
@@ -134,7 +130,7 @@ class CalendarQueue {
       std::int32_t i = head_[b];
       head_[b] = -1;
       while (i >= 0) {
-        const std::int32_t nx = next_[i];
+        const std::int32_t nx = e_[i].next;
         heap_push(i);
         i = nx;
       }
@@ -147,15 +143,15 @@ class CalendarQueue {
     for (std::int64_t b = 0; b < nb_ && !any_bucket; ++b) any_bucket = head_[b] >= 0;
     if (!any_bucket) {
       std::int64_t kmin = kFar;
-      for (std::int32_t i = overflow_; i >= 0; i = next_[i]) kmin = std::min(kmin, bucket_of(time_[i]));
+      for (std::int32_t i = overflow_; i >= 0; i = e_[i].next) kmin = std::min(kmin, bucket_of(e_[i].t));
       if (kmin == kFar) { --cur_; cycle_end_ = cur_ + 1; return false; }
       if (kmin > cur_) { cur_ = kmin; cycle_end_ = cur_ + nb_; }
     }
     std::int32_t i = overflow_;
     overflow_ = -1;
     while (i >= 0) {
-      const std::int32_t nx = next_[i];
-      const std::int64_t k = bucket_of(time_[i]);
+      const std::int32_t nx = e_[i].next;
+      const std::int64_t k = bucket_of(e_[i].t);
       if (k <= cur_) heap_push(i);
       else if (k < cycle_end_) list_push(head_[k & (nb_ - 1)], i, static_cast<std::int32_t>(k & (nb_ - 1)));
       else list_push(overflow_, i, kOver);
@@ -164,10 +160,10 @@ class CalendarQueue {
     return true;
   }
 
-  void heap_place(std::size_t k, const Node& nd) { heap_[k] = nd; slot_[nd.id] = static_cast<std::int32_t>(k); }
+  void heap_place(std::size_t k, const Node& nd) { heap_[k] = nd; e_[nd.id].slot = static_cast<std::int32_t>(k); }
   void heap_push(std::int32_t id) {
-    loc_[id] = kHeap;
-    heap_.push_back(Node{time_[id], id});
+    e_[id].loc = kHeap;
+    heap_.push_back(Node{e_[id].t, id});
     sift_up(heap_.size() - 1);
   }
   void heap_erase(std::int32_t k) {
@@ -176,7 +172,7 @@ class CalendarQueue {
     if (static_cast<std::size_t>(k) == heap_.size()) return;
     heap_place(k, last);
     sift_up(k);
-    sift_down(slot_[last.id]);
+    sift_down(e_[last.id].slot);
   }
   void sift_up(std::size_t k) {
     const Node nd = heap_[k];
@@ -207,9 +203,14 @@ class CalendarQueue {
   std::int64_t nb_ = 16, cur_ = 0, cycle_end_ = 16;
   template <class T>
   using Vec = std::vector<T, HugeAlloc<T>>;
-  Vec<double> time_;
-  Vec<std::int32_t> loc_;
-  Vec<std::int32_t> next_, prev_, slot_, head_;
+  // Everything the queue knows about one disk in one 24-byte record (one cache line per access).
+  struct Entry {
+    double t = kInf;
+    std::int32_t loc = kNone;  // bucket index, kHeap (slot valid) or kOver
+    std::int32_t next = -1, prev = -1, slot = -1;
+  };
+  Vec<Entry> e_;
+  Vec<std::int32_t> head_;
   std::int32_t overflow_ = -1;
   std::vector<Node> heap_;
 };
