@@ -557,6 +557,16 @@ void Engine::loop(double t_stop, std::uint64_t pair_target) {
       __builtin_prefetch(&disks_[k]);
       __builtin_prefetch(&plans_[k]);
     }
+    {  // The very next event's record was prefetched one event ago: fetch its cell heads too
+      // (the four corners of its 3 x 3 neighbourhood cover every 4 x 4 tile it touches).
+      const Disk& d = disks_[queue_.top_id()];
+      const int xl = d.cx > 0 ? d.cx - 1 : nx_ - 1, xh = d.cx + 1 < nx_ ? d.cx + 1 : 0;
+      const int yl = d.cy > 0 ? d.cy - 1 : 0, yh = d.cy + 1 < ny_ ? d.cy + 1 : d.cy;
+      __builtin_prefetch(&head_[cell_index(xl, yl)]);
+      __builtin_prefetch(&head_[cell_index(xh, yl)]);
+      __builtin_prefetch(&head_[cell_index(xl, yh)]);
+      __builtin_prefetch(&head_[cell_index(xh, yh)]);
+    }
     if (counters_.events - guard_events_ >= window) guard_check();
   }
 }
