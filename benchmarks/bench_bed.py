@@ -50,13 +50,25 @@ def main() -> None:
         "drive": {"waveform": "symmetric-sawtooth", "U0": a.U0, "amplitude": a.amplitude},
     })
     bed.run(until=50.0)  # fluidise: not timed
-    b = measure(bed, a.seconds, 1.0, 10)
     box = Simulation({"system": {"kind": "box", "n_disks": a.disks, "phi": a.box_phi}})
     box.run(collisions=5 * a.disks)
-    bx = measure(box, a.seconds, 1.0, 10)
+    # Interleave short rounds of bed and box so that both see the same load of the shared
+    # machine; report totals and the median of the per-round ratios.
+    rounds = max(1, int(round(a.seconds)))
+    bed_rounds, box_rounds = [], []
+    for _ in range(rounds):
+        bed_rounds.append(measure(bed, a.seconds / rounds, 1.0, 10))
+        box_rounds.append(measure(box, a.seconds / rounds, 1.0, 10))
+    b = {key: sum(r[key] for r in bed_rounds) for key in ("collisions", "events", "cpu_seconds")}
+    b["events_by_kind"] = {k: sum(r["events_by_kind"][k] for r in bed_rounds) for k in bed_rounds[0]["events_by_kind"]}
+    b["collisions_per_cpu_second"] = b["collisions"] / b["cpu_seconds"]
+    box_rate = sum(r["collisions"] for r in box_rounds) / sum(r["cpu_seconds"] for r in box_rounds)
+    ratios = sorted(x["collisions_per_cpu_second"] / y["collisions_per_cpu_second"] for x, y in zip(bed_rounds, box_rounds))
+    bx = {"collisions_per_cpu_second": box_rate}
     out = {"benchmark": "engine-bed", "n_disks": a.disks, "layers": a.layers, "U0": a.U0, "amplitude": a.amplitude,
            **b, "box_phi": a.box_phi, "box_collisions_per_cpu_second": bx["collisions_per_cpu_second"],
            "bed_over_box": b["collisions_per_cpu_second"] / bx["collisions_per_cpu_second"],
+           "bed_over_box_median_round": ratios[len(ratios) // 2],
            "bytes_per_disk": bed.engine.bytes / a.disks}
     print(json.dumps(out))
 

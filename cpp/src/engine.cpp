@@ -303,11 +303,23 @@ void Engine::crossing_time(std::int32_t i, Plan& p) const {
     if (ty < best) { best = ty; dir = d.vy > 0.0 ? 2 : 3; }
   } else {
     // Reaching the top of the cell (before the apex) always precedes falling to its bottom.
-    const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
-    if (up != kNever) {
-      if (up < best) { best = up; dir = 2; }
-    } else {
-      const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
+    // Cheap lower bounds skip the square roots when the x crossing comes first anyway:
+    // rising to hi takes at least (hi - y)/vy; falling c = y - lo within a time t <= best
+    // needs c <= (g best/2 - vy) t.
+    const double hi = row_hi(cy), lo = row_lo(cy);
+    bool rises = false;
+    if (d.vy > 0.0 && hi != kNever) {
+      if (hi - d.y < d.vy * best) {
+        const double up = parabola_up_offset(d.y, d.vy, g, hi);
+        if (up != kNever) {
+          rises = true;
+          if (up < best) { best = up; dir = 2; }
+        }
+      }  // else: any up crossing comes after best; a down crossing computed below ignoring hi
+         // is then later still, so testing it is harmless
+    }
+    if (!rises && lo != -kNever && (d.y - lo) < (0.5 * g * best - d.vy) * best) {
+      const double down = parabola_down_offset(d.y, d.vy, g, lo);
       if (down < best) { best = down; dir = 3; }
     }
   }
