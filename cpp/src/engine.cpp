@@ -25,7 +25,7 @@ Engine::Engine(const EngineConfig& cfg, const std::vector<double>& x, const std:
 
 void Engine::validate_and_build(const std::vector<double>& x, const std::vector<double>& y,
                                 const std::vector<double>& vx, const std::vector<double>& vy,
-                                const std::vector<double>& r) {
+                                const std::vector<double>& r, double tol) {
   const std::size_t n = x.size();
   if (n == 0) throw std::invalid_argument("n_disks: need at least one disk");
   if (y.size() != n || vx.size() != n || vy.size() != n || r.size() != n)
@@ -67,8 +67,8 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
         need(false, "positions: " + id() + " has y = " + fmt(y[i]) + " outside [0, height = " + fmt(cfg_.height) + ")");
     } else {
       const double yw = cfg_.floor.height(now_);
-      if (!(y[i] - r[i] >= yw)) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
-      if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height)) need(false, "positions: " + id() + " is above the lid");
+      if (!(y[i] - r[i] >= yw - tol * r[i])) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
+      if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height + tol * r[i])) need(false, "positions: " + id() + " is above the lid");
     }
     disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1, -1};
     r_max_ = std::max(r_max_, r[i]);
@@ -101,7 +101,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
           if (j <= i) continue;
           const Disk& b = disks_[j];
           const double ddx = b.x + sx - a.x, ddy = b.y + sy - a.y, s = a.r + b.r;
-          if (ddx * ddx + ddy * ddy < s * s)
+          if (ddx * ddx + ddy * ddy < s * s * (1.0 - tol) * (1.0 - tol))
             throw std::invalid_argument("positions: disks " + std::to_string(i) + " and " +
                                         std::to_string(j) + " overlap (distance " +
                                         fmt(std::sqrt(ddx * ddx + ddy * ddy)) + " < " + fmt(s) + ")");
@@ -639,7 +639,8 @@ void Engine::set_state(const EngineState& s) {
   // Re-validate (bounds, overlaps, floor at s.time) through the constructor path, then restore
   // clocks and counters and rebuild exactly as at the end of run_until.
   now_ = s.time;
-  validate_and_build(s.x, s.y, s.vx, s.vy, r);
+  // A saved state may hold pairs at contact and disks on the floor up to round-off.
+  validate_and_build(s.x, s.y, s.vx, s.vy, r, 1e-9);
   for (std::size_t i = 0; i < n; ++i) disks_[i].count = s.count[i];
   last_collision_.assign(s.last_collision.begin(), s.last_collision.end());
   counters_ = c;

@@ -173,3 +173,19 @@ def test_bad_engine_input_is_rejected_with_a_named_reason(args, match):
 def test_bad_config_is_rejected_naming_the_field(cfg, match):
     with pytest.raises(ConfigError, match=match):
         Simulation(cfg)
+
+
+def test_state_with_a_pair_at_contact_restores_and_an_overlap_is_refused(two_disk_box):
+    ref = two_disk_box()
+    ref.run_until(1.0)  # stops exactly at the contact time: the pair touches (up to round-off)
+    state = ref.get_state()
+    fresh = two_disk_box()
+    fresh.set_state(state)
+    ref.run_until(7.0)
+    fresh.run_until(7.0)
+    assert np.array_equal(ref.positions(), fresh.positions())
+    assert ref.counters() == fresh.counters()
+    bad = dict(state)
+    bad["x"] = np.array([3.0, 3.9])  # overlapping by 0.1
+    with pytest.raises(ValueError, match="overlap"):
+        two_disk_box().set_state(bad)

@@ -128,9 +128,10 @@ class Engine {
     EventKind next = EventKind::None;
   };
 
+  // tol: relative slack for contacts (0 for user input; round-off slack for saved states).
   void validate_and_build(const std::vector<double>& x, const std::vector<double>& y,
                           const std::vector<double>& vx, const std::vector<double>& vy,
-                          const std::vector<double>& r);
+                          const std::vector<double>& r, double tol = 0.0);
   void setup_grid();
   int cell_x_of(double x) const;
   int cell_y_of(double y) const;
