@@ -25,7 +25,7 @@ Engine::Engine(const EngineConfig& cfg, const std::vector<double>& x, const std:
 
 void Engine::validate_and_build(const std::vector<double>& x, const std::vector<double>& y,
                                 const std::vector<double>& vx, const std::vector<double>& vy,
-                                const std::vector<double>& r) {
+                                const std::vector<double>& r, double tol) {
   const std::size_t n = x.size();
   if (n == 0) throw std::invalid_argument("n_disks: need at least one disk");
   if (y.size() != n || vx.size() != n || vy.size() != n || r.size() != n)
@@ -67,8 +67,8 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
         need(false, "positions: " + id() + " has y = " + fmt(y[i]) + " outside [0, height = " + fmt(cfg_.height) + ")");
     } else {
       const double yw = cfg_.floor.height(now_);
-      if (!(y[i] - r[i] >= yw)) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
-      if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height)) need(false, "positions: " + id() + " is above the lid");
+      if (!(y[i] - r[i] >= yw - tol * r[i])) need(false, "positions: " + id() + " at y = " + fmt(y[i]) + " is below the floor surface");
+      if (cfg_.lid && !(y[i] + r[i] <= cfg_.lid_height + tol * r[i])) need(false, "positions: " + id() + " is above the lid");
     }
     disks_[i] = Disk{x[i], y[i], vx[i], vy[i], now_, r[i], 0u, -1, -1, -1};
     r_max_ = std::max(r_max_, r[i]);
@@ -101,7 +101,7 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
           if (j <= i) continue;
           const Disk& b = disks_[j];
           const double ddx = b.x + sx - a.x, ddy = b.y + sy - a.y, s = a.r + b.r;
-          if (ddx * ddx + ddy * ddy < s * s)
+          if (ddx * ddx + ddy * ddy < s * s * (1.0 - tol) * (1.0 - tol))
             throw std::invalid_argument("positions: disks " + std::to_string(i) + " and " +
                                         std::to_string(j) + " overlap (distance " +
                                         fmt(std::sqrt(ddx * ddx + ddy * ddy)) + " < " + fmt(s) + ")");
@@ -241,7 +241,7 @@ void Engine::synchronize() {
 
 // ---------------------------------------------------------------- prediction
 
-void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
+__attribute__((always_inline)) inline void Engine::scan_cell(std::int32_t i, int ncx, int ncy, Plan& p) const {
   double sx = 0.0, sy = 0.0;
   if (ncx < 0) { ncx += nx_; sx = -cfg_.width; }
   else if (ncx >= nx_) { ncx -= nx_; sx = cfg_.width; }
@@ -303,11 +303,23 @@ void Engine::crossing_time(std::int32_t i, Plan& p) const {
     if (ty < best) { best = ty; dir = d.vy > 0.0 ? 2 : 3; }
   } else {
     // Reaching the top of the cell (before the apex) always precedes falling to its bottom.
-    const double up = parabola_up_offset(d.y, d.vy, g, row_hi(cy));
-    if (up != kNever) {
-      if (up < best) { best = up; dir = 2; }
-    } else {
-      const double down = parabola_down_offset(d.y, d.vy, g, row_lo(cy));
+    // Cheap lower bounds skip the square roots when the x crossing comes first anyway:
+    // rising to hi takes at least (hi - y)/vy; falling c = y - lo within a time t <= best
+    // needs c <= (g best/2 - vy) t.
+    const double hi = row_hi(cy), lo = row_lo(cy);
+    bool rises = false;
+    if (d.vy > 0.0 && hi != kNever) {
+      if (hi - d.y < d.vy * best) {
+        const double up = parabola_up_offset(d.y, d.vy, g, hi);
+        if (up != kNever) {
+          rises = true;
+          if (up < best) { best = up; dir = 2; }
+        }
+      }  // else: any up crossing comes after best; a down crossing computed below ignoring hi
+         // is then later still, so testing it is harmless
+    }
+    if (!rises && lo != -kNever && (d.y - lo) < (0.5 * g * best - d.vy) * best) {
+      const double down = parabola_down_offset(d.y, d.vy, g, lo);
       if (down < best) { best = down; dir = 3; }
     }
   }
@@ -557,6 +569,16 @@ void Engine::loop(double t_stop, std::uint64_t pair_target) {
       __builtin_prefetch(&disks_[k]);
       __builtin_prefetch(&plans_[k]);
     }
+    {  // The very next event's record was prefetched one event ago: fetch its cell heads too
+      // (the four corners of its 3 x 3 neighbourhood cover every 4 x 4 tile it touches).
+      const Disk& d = disks_[queue_.top_id()];
+      const int xl = d.cx > 0 ? d.cx - 1 : nx_ - 1, xh = d.cx + 1 < nx_ ? d.cx + 1 : 0;
+      const int yl = d.cy > 0 ? d.cy - 1 : 0, yh = d.cy + 1 < ny_ ? d.cy + 1 : d.cy;
+      __builtin_prefetch(&head_[cell_index(xl, yl)]);
+      __builtin_prefetch(&head_[cell_index(xh, yl)]);
+      __builtin_prefetch(&head_[cell_index(xl, yh)]);
+      __builtin_prefetch(&head_[cell_index(xh, yh)]);
+    }
     if (counters_.events - guard_events_ >= window) guard_check();
   }
 }
@@ -617,7 +639,8 @@ void Engine::set_state(const EngineState& s) {
   // Re-validate (bounds, overlaps, floor at s.time) through the constructor path, then restore
   // clocks and counters and rebuild exactly as at the end of run_until.
   now_ = s.time;
-  validate_and_build(s.x, s.y, s.vx, s.vy, r);
+  // A saved state may hold pairs at contact and disks on the floor up to round-off.
+  validate_and_build(s.x, s.y, s.vx, s.vy, r, 1e-9);
   for (std::size_t i = 0; i < n; ++i) disks_[i].count = s.count[i];
   last_collision_.assign(s.last_collision.begin(), s.last_collision.end());
   counters_ = c;
