@@ -184,11 +184,15 @@ def _bed_accumulator(sim: Simulation) -> BedAccumulator:
     )
 
 
+def _measured_samples(sim: Simulation) -> int:
+    """Samples after the baseline (the first sample at or after run.equilibrate)."""
+    t = sim.sample_times()
+    return int(np.count_nonzero(t >= sim.config.run.equilibrate)) - 1
+
+
 def _n_blocks(sim: Simulation) -> int:
     """16 blocks when the window holds enough samples (BedAccumulator needs >= n_blocks)."""
-    r = sim.config.run
-    n = int(math.floor(r.duration / r.sample_every + 1e-9))
-    return max(2, min(16, n))
+    return max(2, min(16, _measured_samples(sim)))
 
 
 def _bed_summary(sim: Simulation, acc: BedAccumulator) -> dict[str, Any]:
@@ -272,6 +276,12 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
         if not out.exists():
             raise ResumeError(f"{out}: the output file of the checkpointed run is missing")
     sim = Simulation(spec.config)
+    if _measured_samples(sim) < 2:
+        r = spec.config.run
+        raise ConfigError(
+            f"run.duration: a bed run needs at least 2 samples in its measurement window; duration "
+            f"{r.duration:g} with sample_every {r.sample_every:g} gives {max(_measured_samples(sim), 0)}"
+        )
     if resume:
         state = dict(sections["engine"])
         state["config"] = sim.config.model_dump(mode="json")

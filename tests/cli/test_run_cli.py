@@ -196,6 +196,7 @@ def test_progress_when_asked_goes_to_stderr(tmp_path, capsys):
         (("frame_every = 20.0", "frame_every = 0.0"), "output.frame_every"),
         (("frame_every = 20.0", "frames = 3"), "output.frames"),
         (("sample_every = 1.0", "sample_every = -1.0"), "run.sample_every"),
+        (("duration = 160.0", "duration = 1.0"), "run.duration"),
     ],
 )
 def test_bad_config_names_the_field(tmp_path, edit, field):
