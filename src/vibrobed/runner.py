@@ -31,7 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from vibrobed.analysis import BedAccumulator, default_z_edges, engine_counters
 from vibrobed.config import Config, ConfigError, parse_config
-from vibrobed.io import H5MDWriter, load_checkpoint, save_checkpoint
+from vibrobed.io import H5MDReader, H5MDWriter, load_checkpoint, save_checkpoint
 from vibrobed.progress import RunProgress
 from vibrobed.simulation import Simulation
 
@@ -275,6 +275,9 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
         spec = _check_resume(spec, meta, ck_path)
         if not out.exists():
             raise ResumeError(f"{out}: the output file of the checkpointed run is missing")
+        with H5MDReader(out) as r:
+            if r.parameters != spec.resolved():
+                raise ResumeError(f"{out}: holds a run of another config than its checkpoint {ck_path}")
     sim = Simulation(spec.config)
     if _measured_samples(sim) < 2:
         r = spec.config.run

@@ -237,3 +237,15 @@ def test_resume_takes_the_checkpoint_interval_of_the_run(tmp_path):
     assert invoke(cfg, "--out", out, "--resume").exit_code == 0
     res = invoke(cfg, "--out", out, "--resume", "--checkpoint-every", "2")
     assert res.exit_code != 0 and "run.checkpoint_every" in res.output
+
+
+def test_resume_refuses_a_file_of_another_run(tmp_path):
+    short = BED.replace("duration = 160.0", "duration = 20.0").replace("equilibrate = 40.0", "equilibrate = 5.0")
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    a.write_text(short)
+    b.write_text(short.replace("seed = 3", "seed = 4"))
+    assert invoke(a, "--out", tmp_path / "a.h5").exit_code == 0
+    assert invoke(b, "--out", tmp_path / "b.h5").exit_code == 0
+    (tmp_path / "b.h5").replace(tmp_path / "a.h5")  # a's checkpoint, b's file
+    res = invoke(a, "--out", tmp_path / "a.h5", "--resume")
+    assert res.exit_code != 0 and "another config" in res.output
