@@ -249,3 +249,13 @@ def test_resume_refuses_a_file_of_another_run(tmp_path):
     (tmp_path / "b.h5").replace(tmp_path / "a.h5")  # a's checkpoint, b's file
     res = invoke(a, "--out", tmp_path / "a.h5", "--resume")
     assert res.exit_code != 0 and "another config" in res.output
+
+
+def test_runner_follows_the_engine_schedule_of_run_config(bed_run):
+    """Writing output does not perturb the trajectory: the same window as Simulation.run_config."""
+    from vibrobed.runner import load_run_spec
+    from vibrobed.simulation import Simulation
+
+    cfg, _, s = bed_run
+    ref = Simulation(load_run_spec(cfg).config).run_config()
+    assert (s["collisions"], s["T"], s["h"], s["D"], s["S"]) == (ref["collisions"], ref["T"], ref["h"], ref["D"], ref["S"])
