@@ -258,4 +258,6 @@ def test_runner_follows_the_engine_schedule_of_run_config(bed_run):
 
     cfg, _, s = bed_run
     ref = Simulation(load_run_spec(cfg).config).run_config()
-    assert (s["collisions"], s["T"], s["h"], s["D"], s["S"]) == (ref["collisions"], ref["T"], ref["h"], ref["D"], ref["S"])
+    assert s["collisions"] == ref["collisions"]
+    for key in ("T", "h", "D", "S"):  # same samples; the two summaries only differ in summation order
+        assert s[key] == pytest.approx(ref[key], rel=1e-12), key
