@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vibrobed.analysis import BedAccumulator, area_fraction_profile, rest_height
-from vibrobed.analysis.bed import _rest_height
+import vibrobed.theory
 
 N_DISKS, WIDTH, SIGMA, G, E, U0 = 8, 4.0, 1.0, 2.0, 0.9, 1.5
 RATES = {"energy_in_floor": 3.0, "energy_lost_pairs": 2.0, "energy_lost_floor": 0.25, "pair_collisions": 40.0, "floor_collisions": 10.0}
@@ -43,12 +43,12 @@ def make(**kw):
 
 def test_rest_height_rows_of_close_packing():
     s3 = math.sqrt(3) / 2
-    assert _rest_height(1.0, 1.0) == 0.0
-    assert _rest_height(3.0, 1.0) == pytest.approx(s3)  # rows at 0, s3, 2 s3
+    assert rest_height(1.0, 1.0) == 0.0
+    assert rest_height(3.0, 1.0) == pytest.approx(s3)  # rows at 0, s3, 2 s3
     # 2.5 layers: rows 0 and s3 full, half a row at 2 s3
-    assert _rest_height(2.5, 1.0) == pytest.approx((0 + s3 + 0.5 * 2 * s3) / 2.5)
-    assert _rest_height(6.4, 0.5) == pytest.approx(_rest_height(3.2, 1.0) * 0.5)
-    assert rest_height(3.2, 1.0) == pytest.approx(_rest_height(3.2, 1.0), rel=1e-12)
+    assert rest_height(2.5, 1.0) == pytest.approx((0 + s3 + 0.5 * 2 * s3) / 2.5)
+    assert rest_height(6.4, 0.5) == pytest.approx(rest_height(3.2, 1.0) * 0.5)
+    assert rest_height is vibrobed.theory.rest_height  # one h0 for theory and analysis
 
 
 def test_summary_means_rates_and_block_errors_are_exact():

@@ -28,6 +28,7 @@ from vibrobed.analysis.profiles import (
     temperature_from_moments,
     velocity_moments_in_bins,
 )
+from vibrobed.theory.rest import rest_height  # h0 of DESIGN.md, one definition for theory and analysis
 
 __all__ = [
     "BedAccumulator",
@@ -51,31 +52,6 @@ OPTIONAL_COUNTERS = ("energy_lost_drag", "lid_collisions", "energy_lost_lid")
 _STATE_VERSION = 1
 # rows of the profile moments array per chunk
 _AREA, _CENTRE, _COUNT, _SV, _SV2 = 0, 1, 2, 3, 5
-
-
-def _rest_height(N: float, sigma: float) -> float:
-    """DESIGN.md h0: centre of mass of rows of triangular close packing at rest.
-
-    Row i sits at z = i sqrt(3)/2 sigma (first row at z = 0); the rows hold L = N sigma layers,
-    floor(L) full rows and a last row with the fractional remainder.
-    """
-    layers = N * sigma
-    if not layers > 0:
-        raise ValueError(f"N: number of disks per unit width must be > 0, got {N}")
-    full = math.floor(layers)
-    frac = layers - full
-    spacing = math.sqrt(3.0) / 2.0 * sigma
-    moment = spacing * (full * (full - 1) / 2.0 + frac * full)
-    return moment / layers
-
-
-def rest_height(N: float, sigma: float) -> float:
-    """h0 from `vibrobed.theory.rest_height` when available, else the DESIGN.md fallback."""
-    try:
-        from vibrobed.theory import rest_height as theory_rest_height  # lazy: optional module
-    except ImportError:
-        return _rest_height(N, sigma)
-    return float(theory_rest_height(N, sigma))
 
 
 def engine_counters(counters: dict, accumulators: dict) -> dict:
