@@ -6,7 +6,7 @@ import numpy as np
 
 from vibrobed.theory import solve
 
-from ._common import footnote, new_figure, parameter_box, plot_points
+from ._common import footnote, new_figure, parameter_box, plot_points, restitution_from_epsilon
 
 DENSE_STYLE = dict(color="C0", ls="-", lw=1.7)
 DILUTE_STYLE = dict(color="C3", ls=":", lw=1.7)
@@ -36,3 +36,21 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
     footnote(fig, note)
     fig._vibrobed_solutions = {"dense": dense, "dilute": dilute}  # noqa: SLF001 - for summaries and tests
     return fig
+
+
+def caption_epsilon_parameters(epsilon: float, N: float, g: float, U0: float) -> dict:
+    """solve() parameters of a figure whose caption gives epsilon: e from the low-density relation."""
+    return {"N": N, "g": g, "e": restitution_from_epsilon(epsilon, N), "U0": U0}
+
+
+def caption_epsilon_figure(epsilon: float, N: float, g: float, U0: float, *, title: str, closure: str,
+                           drive: str, sim, z_top: float | None):
+    """Figs. 1 and 2: the profile figure of a bed given by its caption's epsilon, N sigma, g and U0."""
+    p = caption_epsilon_parameters(epsilon, N, g, U0)
+    return profile_figure(
+        p, closure=closure, drive=drive, sim=sim, z_top=z_top, title=title,
+        box_lines=[rf"$\epsilon$ = {epsilon} (caption), $N\sigma$ = {N:g}, $g$ = {g:g}, $U_0$ = {U0:g}",
+                   rf"$e$ = {p['e']:.4f}, drive: {drive}"],
+        note=(r"e derived from the caption's $\epsilon$ via the low-density relation "
+              r"$\epsilon = \pi N\sigma(1-e^2)/(4\sqrt{2})$; units $\sigma = m = 1$."),
+    )
