@@ -44,10 +44,13 @@ def _theory_config(path):
         import tomllib
     except ImportError:  # Python 3.10
         raise click.ClickException("reading --config needs Python >= 3.11 (tomllib)") from None
-    with open(path, "rb") as fh:
-        data = tomllib.load(fh)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as err:
+        raise click.ClickException(f"{path}: not valid TOML: {err}") from None
     if "theory" in data:
-        return dict(data["theory"])
+        return _theory_table(dict(data["theory"]))
     out = {}
     system, physics, drive = data.get("system", {}), data.get("physics", {}), data.get("drive", {})
     if "n_disks" in system and "width" in system:
@@ -60,6 +63,19 @@ def _theory_config(path):
     if "U0" in drive:
         out["U0"] = drive["U0"]
     return out
+
+
+def _theory_table(table: dict) -> dict:
+    """The [theory] table, its keys checked against the parameters of `vibrobed.theory.solve`."""
+    import inspect as _inspect
+
+    from vibrobed.theory import solve
+
+    allowed = list(_inspect.signature(solve).parameters)
+    unknown = [k for k in table if k not in allowed]
+    if unknown:
+        raise click.ClickException(f"theory.{unknown[0]}: unknown parameter; allowed: {', '.join(allowed)}")
+    return table
 
 
 @main.command()
@@ -91,8 +107,6 @@ def theory(config, as_json, **options):
         sol = solve(**params)
     except (TheoryInputError, InfeasibleBedError) as err:
         raise click.ClickException(str(err)) from None
-    except TypeError as err:
-        raise click.ClickException(f"bad parameter in config: {err}") from None
     if as_json:
         click.echo(json.dumps(sol.to_dict()))
         return
@@ -154,8 +168,8 @@ def inspect(file: str, as_json: bool) -> None:
 
     try:
         d = describe(file)
-    except (OSError, ValueError, KeyError) as exc:
-        raise click.ClickException(f"{file}: {exc}") from exc
+    except (OSError, ValueError, KeyError) as exc:  # the reader's messages name the file
+        raise click.ClickException(str(exc)) from exc
     click.echo(json.dumps(d, default=str) if as_json else format_description(d))
 
 

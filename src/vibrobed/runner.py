@@ -87,7 +87,7 @@ class RunSpec:
 
 
 def _format_output_error(err: ValidationError) -> str:
-    lines = [f"output.{'.'.join(str(p) for p in e['loc'])}: {e['msg']}" for e in err.errors()]
+    lines = [f"{'.'.join(str(p) for p in ('output', *e['loc']))}: {e['msg']}" for e in err.errors()]
     return "invalid configuration:\n  " + "\n  ".join(lines)
 
 

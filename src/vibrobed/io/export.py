@@ -11,10 +11,12 @@ from vibrobed.io.h5md import H5MDReader
 __all__ = ["write_xyz", "write_gsd", "frame_indices", "export"]
 
 
-def frame_indices(n_frames: int, frames=None) -> list[int]:
-    """Normalise a frame selection (None = all, an int, or a sequence; negatives from the end)."""
+def frame_indices(n_frames: int, frames=None, name: str = "frames") -> list[int]:
+    """Normalise a frame selection (None = all, an int, or a sequence; negatives from the end).
+
+    `name` is the caller's parameter, for the error message."""
     if n_frames == 0:
-        raise ValueError("frames: the file holds no frames")
+        raise ValueError(f"{name}: the file holds no frames")
     if frames is None:
         return list(range(n_frames))
     sel = [frames] if np.isscalar(frames) else list(frames)
@@ -22,7 +24,7 @@ def frame_indices(n_frames: int, frames=None) -> list[int]:
     for i in sel:
         i = int(i)
         if not -n_frames <= i < n_frames:
-            raise ValueError(f"frames: index {i} out of range for {n_frames} frames")
+            raise ValueError(f"{name}: index {i} out of range for {n_frames} frames (allowed {-n_frames} .. {n_frames - 1})")
         out.append(i % n_frames)
     return out
 

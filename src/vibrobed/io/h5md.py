@@ -360,6 +360,10 @@ class H5MDReader:
 
     def __init__(self, path) -> None:
         self.path = os.fspath(path)
+        if not os.path.isfile(self.path):
+            raise FileNotFoundError(f"{self.path}: no such file")
+        if not h5py.is_hdf5(self.path):
+            raise ValueError(f"{self.path}: not an HDF5 file (vibrobed writes its output as H5MD)")
         try:
             self._f = h5py.File(self.path, "r", locking=False)
         except TypeError:  # old h5py without the locking keyword

@@ -135,7 +135,7 @@ def snapshot(h5path, out, frame: int = -1, dpi: int = 150, cmap: str = "viridis"
     bed stays legible).
     """
     with H5MDReader(h5path) as r:
-        (i,) = frame_indices(r.n_frames, frame)
+        (i,) = frame_indices(r.n_frames, frame, name="frame")
         lo, hi, vmax = _limits(r, [i])
         width = float(r.edges[0])
         fig, axes = bed_figure(width, (lo, hi), strips=_strips(strips, width, (lo, hi)), dpi=dpi)

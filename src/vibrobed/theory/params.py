@@ -66,7 +66,7 @@ def restitution(value):
 
 
 def choice(name: str, value, allowed) -> str:
-    if value not in allowed:
+    if not isinstance(value, str) or value not in allowed:  # a TOML list or number is no name either
         raise TheoryInputError(f"{name} must be one of {sorted(allowed)}, got {value!r}")
     return value
 

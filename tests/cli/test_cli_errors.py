@@ -1,0 +1,72 @@
+"""Bad input on the command line: one `Error:` line that names the field, never a traceback."""
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from vibrobed.cli import main
+from vibrobed.io import H5MDWriter
+
+
+def error_line(*args):
+    res = CliRunner().invoke(main, list(args))
+    assert res.exit_code != 0, res.output
+    assert isinstance(res.exception, SystemExit), repr(res.exception)  # a handled error, not a crash
+    lines = [line for line in res.output.splitlines() if line.startswith("Error:")]
+    assert len(lines) == 1 and "Traceback" not in res.output, res.output
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("[theory]\nN = 3.2\ng = 1.0\nee = 0.9\nU0 = 1.0\n", "theory.ee: unknown parameter"),
+        ("[theory]\nN = 3.2\ng = 1.0\ne = 0.9\nU0 = 1.0\ndrive = [1]\n", "drive must be one of"),
+        ("[theory]\nN = 3.2\ng = \n", "not valid TOML"),
+    ],
+)
+def test_theory_config_errors_name_the_field(tmp_path, text, field):
+    cfg = tmp_path / "theory.toml"
+    cfg.write_text(text)
+    assert field in error_line("theory", "--config", str(cfg), "--json")
+
+
+def test_theory_restitution_out_of_range_is_named():
+    assert "e (coefficient of restitution) must be in (0, 1]" in error_line("theory", "--N", "3.2", "--g", "1",
+                                                                            "--U0", "1", "--e", "2")
+
+
+def test_run_output_table_of_the_wrong_type_is_named(tmp_path):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('output = 3\n[system]\nkind = "bed"\nn_disks = 16\nwidth = 8.0\n')
+    res = CliRunner().invoke(main, ["run", str(cfg), "--json"])
+    assert res.exit_code != 0 and "output: " in res.output and "output.:" not in res.output, res.output
+    assert "Traceback" not in res.output
+
+
+def test_inspect_a_file_that_is_not_hdf5(tmp_path):
+    bad = tmp_path / "notes.h5"
+    bad.write_text("not hdf5\n")
+    line = error_line("inspect", str(bad))
+    assert "not an HDF5 file" in line and line.count(str(bad)) == 1
+
+
+@pytest.fixture
+def one_frame_file(tmp_path):
+    p = tmp_path / "run.h5"
+    with H5MDWriter(p, n_disks=4, width=4.0) as w:
+        pos = np.column_stack([np.arange(4) + 0.5, np.full(4, 0.5)])
+        w.write_frame(0, 0.0, pos, np.zeros((4, 2)), floor_y=0.0)
+    return p
+
+
+def test_snapshot_frame_out_of_range_names_the_option(one_frame_file, tmp_path):
+    line = error_line("snapshot", str(one_frame_file), "-o", str(tmp_path / "a.png"), "--frame", "3")
+    assert "frame: index 3 out of range for 1 frames" in line
+    assert not (tmp_path / "a.png").exists()
+
+
+def test_snapshot_of_a_file_that_is_not_hdf5(tmp_path):
+    bad = tmp_path / "notes.h5"
+    bad.write_text("not hdf5\n")
+    assert "not an HDF5 file" in error_line("snapshot", str(bad), "-o", str(tmp_path / "a.png"))
