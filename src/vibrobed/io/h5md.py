@@ -66,25 +66,8 @@ def _length(g: h5py.Group) -> int:
     return min(g["step"].shape[0], g["time"].shape[0], g["value"].shape[0])
 
 
-def _append(g: h5py.Group, step: int, time: float, value) -> None:
-    n = _length(g)
-    if n and not time > g["time"][n - 1]:
-        raise ValueError(
-            f"time: {time} is not after the last time {g['time'][n - 1]} written to {g.name}; "
-            "a resumed run must call truncate(checkpoint_time) first"
-        )
-    value = np.asarray(value)
-    if value.shape != g["value"].shape[1:]:
-        raise ValueError(f"{g.name}: value shape {value.shape} does not match {g['value'].shape[1:]}")
-    # value first, then time, then step: a reader uses the shortest, so a torn append is invisible
-    for key, item in (("value", value), ("time", time), ("step", step)):
-        ds = g[key]
-        ds.resize(n + 1, axis=0)
-        ds[n] = item
-
-
 def _append_many(g: h5py.Group, steps: np.ndarray, times: np.ndarray, values: np.ndarray) -> None:
-    """Append k entries at once (same order and torn-append safety as `_append`)."""
+    """Append k entries at once, after the last one in time."""
     n = _length(g)
     if n and not times[0] > g["time"][n - 1]:
         raise ValueError(
@@ -94,10 +77,16 @@ def _append_many(g: h5py.Group, steps: np.ndarray, times: np.ndarray, values: np
     if values.shape[1:] != g["value"].shape[1:]:
         raise ValueError(f"{g.name}: value shape {values.shape[1:]} does not match {g['value'].shape[1:]}")
     k = times.shape[0]
+    # value first, then time, then step: a reader uses the shortest, so a torn append is invisible
     for key, item in (("value", values), ("time", times), ("step", steps)):
         ds = g[key]
         ds.resize(n + k, axis=0)
         ds[n : n + k] = item
+
+
+def _append(g: h5py.Group, step: int, time: float, value) -> None:
+    """Append one entry: `_append_many` with k = 1."""
+    _append_many(g, np.array([step], dtype=np.int64), np.array([time], dtype=np.float64), np.asarray(value)[np.newaxis])
 
 
 def _truncate(g: h5py.Group, time: float) -> int:
@@ -260,11 +249,7 @@ class H5MDWriter:
 
     def write_observables(self, step: int, time: float, values: dict) -> None:
         """Append one sample of several observables (scalars or fixed-shape arrays) and flush."""
-        for name, value in values.items():
-            if name in _RESERVED or "/" in name:
-                raise ValueError(f"observable name {name!r} is reserved or contains '/'")
-            self._append_observable(name, int(step), float(time), value)
-        self._f.flush()
+        self.write_observables_batch([int(step)], [float(time)], {name: [value] for name, value in values.items()})
 
     def write_observables_batch(self, steps, times, values: dict) -> None:
         """Append k samples of several observables at once (values[name] has k rows) and flush.
