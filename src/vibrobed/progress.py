@@ -24,7 +24,9 @@ class RunProgress:
     """Context manager reporting simulated time in [t_start, t_end].
 
     update(sim_time, events) takes the current simulated time and the cumulative event count
-    (optional); redraws are throttled to one per `min_interval` wall-clock seconds.
+    (optional); `events_start` is that count at t_start (a resumed engine keeps its count), so
+    events/s counts this process's events only. Redraws are throttled to one per `min_interval`
+    wall-clock seconds.
     `console` (a rich Console) is for tests and embedding; it implies enabled unless
     enabled=False.
     """
@@ -35,6 +37,7 @@ class RunProgress:
         t_start: float = 0.0,
         *,
         enabled: bool | None = None,
+        events_start: int = 0,
         description: str = "simulating",
         console=None,
         min_interval: float = 0.2,
@@ -53,9 +56,9 @@ class RunProgress:
         self._task = None
         self._last_draw = -float("inf")
         self._t0 = None
-        self._e0 = 0
+        self._e0 = int(events_start)
         self.sim_time = self.t_start
-        self.events = 0
+        self.events = self._e0
         self.events_per_second = 0.0
 
     def __enter__(self) -> "RunProgress":
@@ -103,6 +106,9 @@ class RunProgress:
         if self._progress is None or now - self._last_draw < self.min_interval:
             return
         self._last_draw = now
+        self._draw()
+
+    def _draw(self) -> None:
         self._progress.update(
             self._task,
             completed=min(self.sim_time, self.t_end) - self.t_start,
@@ -112,11 +118,6 @@ class RunProgress:
 
     def close(self) -> None:
         if self._progress is not None:
-            self._progress.update(
-                self._task,
-                completed=min(self.sim_time, self.t_end) - self.t_start,
-                sim=f"{self.sim_time:.4g}",
-                rate=f"{self.events_per_second:,.0f}",
-            )
+            self._draw()
             self._progress.stop()
             self._progress = None

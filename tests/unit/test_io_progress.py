@@ -58,3 +58,11 @@ def test_off_when_disabled_or_not_a_terminal(capsys):
 def test_bad_time_range():
     with pytest.raises(ValueError, match="t_end"):
         RunProgress(0.0, 1.0)
+
+
+def test_a_resumed_run_counts_only_its_own_events():
+    clock = FakeClock()
+    with RunProgress(10.0, 4.0, enabled=False, events_start=1_000_000, clock=clock) as p:
+        clock.now += 2.0
+        p.update(5.0, events=1_006_000)
+        assert p.events_per_second == 3000.0
