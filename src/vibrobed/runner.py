@@ -169,7 +169,7 @@ def _engine_state(sim: Simulation) -> dict[str, Any]:
     return {k: v for k, v in sim.get_state().items() if k not in ("config", "seed")}
 
 
-def _bed_accumulator(sim: Simulation) -> BedAccumulator:
+def _bed_accumulator(sim: Simulation, n_blocks: int) -> BedAccumulator:
     c = sim.config
     d = c.drive_or_default
     A = d.amplitude if d.waveform != "static" else 0.0
@@ -180,7 +180,7 @@ def _bed_accumulator(sim: Simulation) -> BedAccumulator:
     return BedAccumulator(
         c.system.n_disks, sim.width, c.physics.sigma, c.physics.g, c.physics.e, U0,
         radius=sim.radii(), z_edges=default_z_edges(c.physics.sigma, z_max, A),
-        measure_from=c.run.equilibrate, n_blocks=_n_blocks(sim),
+        measure_from=c.run.equilibrate, n_blocks=n_blocks,
     )
 
 
@@ -188,11 +188,6 @@ def _measured_samples(sim: Simulation) -> int:
     """Samples after the baseline (the first sample at or after run.equilibrate)."""
     t = sim.sample_times()
     return int(np.count_nonzero(t >= sim.config.run.equilibrate)) - 1
-
-
-def _n_blocks(sim: Simulation) -> int:
-    """16 blocks when the window holds enough samples (BedAccumulator needs >= n_blocks)."""
-    return max(2, min(16, _measured_samples(sim)))
 
 
 def _bed_summary(sim: Simulation, acc: BedAccumulator) -> dict[str, Any]:
@@ -279,11 +274,12 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
             if r.parameters != spec.resolved():
                 raise ResumeError(f"{out}: holds a run of another config than its checkpoint {ck_path}")
     sim = Simulation(spec.config)
-    if _measured_samples(sim) < 2:
+    n_measured = _measured_samples(sim)
+    if n_measured < 2:
         r = spec.config.run
         raise ConfigError(
             f"run.duration: a bed run needs at least 2 samples in its measurement window; duration "
-            f"{r.duration:g} with sample_every {r.sample_every:g} gives {max(_measured_samples(sim), 0)}"
+            f"{r.duration:g} with sample_every {r.sample_every:g} gives {max(n_measured, 0)}"
         )
     if resume:
         state = dict(sections["engine"])
@@ -294,12 +290,14 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
         if sim.time != t_start:
             raise ResumeError(f"{ck_path}: engine time {sim.time} differs from the checkpoint time {t_start}")
     else:
-        acc = _bed_accumulator(sim)
+        # 16 blocks when the window holds enough samples (BedAccumulator needs >= n_blocks)
+        acc = _bed_accumulator(sim, n_blocks=min(16, n_measured))
         if ck_path is not None and ck_path.exists():
             ck_path.unlink()  # a stale checkpoint must never be resumed into this new file
     times, sample_set, sync_set = schedule(sim)
     r = spec.config.run
     t_end = r.equilibrate + r.duration
+    sigma = spec.config.physics.sigma
     frame_every = spec.frame_every
     params = spec.resolved()
     writer = None
@@ -319,13 +317,14 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
     step = int(np.searchsorted(times, t_start, side="right"))  # index of the next stop
     t_prev_sample = max([t for t in sample_set if t <= t_start], default=0.0)
     try:
-        with RunProgress(t_end, t_start if t_start < t_end else t_end - 1.0, enabled=progress) as bar:
+        # (a resumed finished run has t_start = t_end: the bar gets a dummy start, nothing is left to show)
+        with RunProgress(t_end, t_start if t_start < t_end else t_end - 1.0, enabled=progress,
+                         events_start=events0) as bar:
             for k in range(step, times.size):
                 t = float(times[k])
                 sim.run(until=t, sync=t in sync_set)
                 if t in sample_set:
                     pos, vel = sim.positions(), sim.velocities()
-                    sigma = spec.config.physics.sigma
                     acc.add_sample(t, pos[:, 1] - 0.5 * sigma, vel, engine_counters(sim.counters(), sim.accumulators()))
                     if writer is not None:
                         pending.append((k + 1, t, acc.last_sample()))
