@@ -25,8 +25,8 @@ from vibrobed.analysis.observables import bed_energy, temperature_components
 from vibrobed.analysis.profiles import (
     bin_index,
     disk_area_in_bins,
+    moments_of_bins,
     temperature_from_moments,
-    velocity_moments_in_bins,
 )
 from vibrobed.theory.rest import rest_height  # h0 of DESIGN.md, one definition for theory and analysis
 
@@ -174,6 +174,7 @@ class BedAccumulator:
         if not np.all(r > 0):
             raise ValueError("radius: every disk radius must be > 0")
         self.radius = np.array(r)
+        self._disk_area = np.pi * self.radius**2  # weight of each centre in nu_centre and nu0
         if z_edges is None:
             raise ValueError("z_edges: give the profile bin edges in z (e.g. numpy.arange(-0.5, 30.0, 0.05))")
         z_edges = np.asarray(z_edges, dtype=float)
@@ -255,14 +256,14 @@ class BedAccumulator:
         k = bin_index(zf, fit)
         inside = k >= 0
         self._nu0_area.append(
-            np.bincount(k[inside], weights=np.pi * self.radius[inside] ** 2, minlength=fit.size - 1)
+            np.bincount(k[inside], weights=self._disk_area[inside], minlength=fit.size - 1)
         )
         row = np.empty_like(self._current)
         row[_AREA] = disk_area_in_bins(z, self.radius, self.z_edges)
         kb = bin_index(z, self.z_edges)
         ins = kb >= 0
-        row[_CENTRE] = np.bincount(kb[ins], weights=np.pi * self.radius[ins] ** 2, minlength=row.shape[1])
-        counts, sv, sv2 = velocity_moments_in_bins(z, v, self.z_edges)
+        row[_CENTRE] = np.bincount(kb[ins], weights=self._disk_area[ins], minlength=row.shape[1])
+        counts, sv, sv2 = moments_of_bins(kb, v, row.shape[1])  # the bins of the centres, found once
         row[_COUNT] = counts
         row[_SV : _SV + 2] = sv.T
         row[_SV2 : _SV2 + 2] = sv2.T
@@ -409,22 +410,25 @@ class BedAccumulator:
             """Quantities of intervals a+1..b (samples a..b), b > a."""
             dt = t[b] - t[a]
             s = slice(a + 1, b + 1)
+
+            def rate(series):  # growth of a cumulative series per unit time over the window
+                return (series[b] - series[a]) / dt
+
             q = {
                 "Tx": float(np.mean(tx[s])),
                 "Ty": float(np.mean(ty[s])),
                 "h": float(np.mean(h[s])),
-                "S": (cnt["energy_in_floor"][b] - cnt["energy_in_floor"][a]) / dt / W,
-                "D": (cnt["energy_lost_pairs"][b] - cnt["energy_lost_pairs"][a]) / dt / W,
-                "floor_loss": (cnt["energy_lost_floor"][b] - cnt["energy_lost_floor"][a]) / dt / W,
-                "pair_rate": (cnt["pair_collisions"][b] - cnt["pair_collisions"][a]) / dt,
-                "floor_rate": (cnt["floor_collisions"][b] - cnt["floor_collisions"][a]) / dt,
-                "dEdt": (energy[b] - energy[a]) / dt / W,
+                "S": rate(cnt["energy_in_floor"]) / W,
+                "D": rate(cnt["energy_lost_pairs"]) / W,
+                "floor_loss": rate(cnt["energy_lost_floor"]) / W,
+                "pair_rate": rate(cnt["pair_collisions"]),
+                "floor_rate": rate(cnt["floor_collisions"]),
+                "dEdt": rate(energy) / W,
                 "nu0": _nu0_estimate(nu0_area[a:b].sum(axis=0), W, self._fit_edges, b - a),
             }
-            if "energy_lost_drag" in cnt:
-                q["D_drag"] = (cnt["energy_lost_drag"][b] - cnt["energy_lost_drag"][a]) / dt / W
-            if "energy_lost_lid" in cnt:
-                q["lid_loss"] = (cnt["energy_lost_lid"][b] - cnt["energy_lost_lid"][a]) / dt / W
+            for key, name in (("D_drag", "energy_lost_drag"), ("lid_loss", "energy_lost_lid")):
+                if name in cnt:
+                    q[key] = rate(cnt[name]) / W
             q["T"] = 0.5 * (q["Tx"] + q["Ty"])
             q["x"] = 2.0 * (q["h"] - self.h0) / self.sigma
             norm = float(cpp_normalisation(self.N, self.sigma, self.g, self.e, q["T"]))

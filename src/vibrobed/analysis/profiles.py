@@ -14,6 +14,7 @@ __all__ = [
     "area_fraction_profile",
     "centre_area_fraction_profile",
     "bin_index",
+    "moments_of_bins",
     "velocity_moments_in_bins",
     "temperature_from_moments",
     "temperature_profile",
@@ -132,8 +133,11 @@ def velocity_moments_in_bins(y, v, edges):
     edges = _check_edges(edges)
     y = np.asarray(y, dtype=float).ravel()
     v = np.asarray(v, dtype=float).reshape(y.size, -1)
-    nb = edges.size - 1
-    k = bin_index(y, edges)
+    return moments_of_bins(bin_index(y, edges), v, edges.size - 1)
+
+
+def moments_of_bins(k, v, nb: int):
+    """`velocity_moments_in_bins` from bin indices k (-1: outside) already known, nb bins."""
     inside = k >= 0
     kk = k[inside]
     vv = v[inside]
