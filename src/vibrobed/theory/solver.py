@@ -50,6 +50,15 @@ def _number_density(nu, sigma):
     return 4.0 * nu / (math.pi * sigma**2)
 
 
+def _bed_inputs(N, g, sigma, e, mu):
+    """Validated (N, g, sigma, e, mu) of a bed; every error names its parameter."""
+    N = P.positive("N", N, "disks per unit width")
+    g = P.positive("g", g, "gravity; it confines the bed")
+    sigma = float(P.positive("sigma", sigma, "disk diameter"))
+    e, mu = P.dissipation_inputs(e, mu)
+    return N, g, sigma, e, mu
+
+
 def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", mu=None):
     """The coldest state the dense theory admits for these parameters (vectorised).
 
@@ -58,10 +67,7 @@ def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", clo
     U0 of the drive that reach it.  For the `ideal` closure everything is unbounded (0).
     """
     c = get_closure(P.closure_name(closure))
-    N = P.positive("N", N, "disks per unit width")
-    g = P.positive("g", g, "gravity; it confines the bed")
-    sigma = float(P.positive("sigma", sigma, "disk diameter"))
-    e, mu = P.dissipation_inputs(e, mu)
+    N, g, sigma, e, mu = _bed_inputs(N, g, sigma, e, mu)
     factor = P.DRIVES[P.choice("drive", drive, P.DRIVES)]
     mech = wall.DRAG if mu is not None else wall.COLLISIONAL
     nu_lim = wall.limit(c.name, mech)[0]
@@ -88,10 +94,7 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
     model = P.model_name(model)
     closure = P.closure_name(closure)
     c = get_closure("ideal" if model == "dilute" else closure)
-    N = P.positive("N", N, "disks per unit width")
-    g = P.positive("g", g, "gravity; it confines the bed")
-    sigma = float(P.positive("sigma", sigma, "disk diameter"))
-    e, mu = P.dissipation_inputs(e, mu)
+    N, g, sigma, e, mu = _bed_inputs(N, g, sigma, e, mu)
     U0, U2 = P.mean_square_floor_velocity(U0, U2, drive)
     if errors not in ("raise", "coerce"):
         raise P.TheoryInputError(f"errors must be 'raise' or 'coerce', got {errors!r}")
