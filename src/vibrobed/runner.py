@@ -266,13 +266,20 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
     if resume:
         if ck_path is None or not ck_path.exists():
             raise ResumeError(f"{ck_path}: no checkpoint to resume from (the run stopped before its first one)")
-        sections, meta = load_checkpoint(ck_path)
+        try:
+            sections, meta = load_checkpoint(ck_path)
+        except ValueError as err:  # a damaged or foreign file: names the file
+            raise ResumeError(str(err)) from None
         spec = _check_resume(spec, meta, ck_path)
         if not out.exists():
             raise ResumeError(f"{out}: the output file of the checkpointed run is missing")
-        with H5MDReader(out) as r:
-            if r.parameters != spec.resolved():
-                raise ResumeError(f"{out}: holds a run of another config than its checkpoint {ck_path}")
+        try:
+            with H5MDReader(out) as r:
+                same_config = r.parameters == spec.resolved()
+        except ValueError as err:  # not HDF5 / not H5MD: names the file
+            raise ResumeError(f"{err}; it cannot be the output of the checkpointed run") from None
+        if not same_config:
+            raise ResumeError(f"{out}: holds a run of another config than its checkpoint {ck_path}")
     sim = Simulation(spec.config)
     n_measured = _measured_samples(sim)
     if n_measured < 2:

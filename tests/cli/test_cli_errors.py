@@ -70,3 +70,35 @@ def test_snapshot_of_a_file_that_is_not_hdf5(tmp_path):
     bad = tmp_path / "notes.h5"
     bad.write_text("not hdf5\n")
     assert "not an HDF5 file" in error_line("snapshot", str(bad), "-o", str(tmp_path / "a.png"))
+
+
+SHORT_BED = """
+[system]
+kind = "bed"
+n_disks = 32
+width = 10.0
+[physics]
+e = 0.95
+[drive]
+U0 = 0.5
+amplitude = 0.01
+[run]
+seed = 2
+equilibrate = 2.0
+duration = 4.0
+sample_every = 1.0
+checkpoint_every = 2.0
+"""
+
+
+@pytest.mark.parametrize("damaged, message", [("ckpt", "not a vibrobed checkpoint"), ("out", "not an HDF5 file")])
+def test_resume_from_a_damaged_file_names_it(tmp_path, damaged, message):
+    cfg = tmp_path / "bed.toml"
+    cfg.write_text(SHORT_BED)
+    out = tmp_path / "bed.h5"
+    res = CliRunner().invoke(main, ["run", str(cfg), "--out", str(out), "--no-progress"])
+    assert res.exit_code == 0, res.output
+    bad = tmp_path / ("bed.h5.ckpt" if damaged == "ckpt" else "bed.h5")
+    bad.write_text("damaged\n")
+    line = error_line("run", str(cfg), "--out", str(out), "--resume", "--no-progress")
+    assert message in line and str(bad) in line

@@ -61,7 +61,9 @@ def save_checkpoint(path, sections: dict, meta: dict | None = None) -> None:
 
 
 def load_checkpoint(path) -> tuple[dict, dict]:
-    """Read a checkpoint: returns (sections, meta)."""
+    """Read a checkpoint: returns (sections, meta). ValueError names a file that is not one."""
+    if os.path.isfile(path) and not h5py.is_hdf5(path):
+        raise ValueError(f"{path}: not a vibrobed checkpoint (not an HDF5 file)")
     with h5py.File(os.fspath(path), "r") as f:
         if f.attrs.get("format") != _FORMAT:
             raise ValueError(f"{path}: not a vibrobed checkpoint (format {f.attrs.get('format')!r})")
