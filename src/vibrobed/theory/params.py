@@ -135,10 +135,6 @@ def model_name(model: str) -> str:
     return choice("model", model, MODELS)
 
 
-def is_scalar(*arrays) -> bool:
-    return all(a is None or np.ndim(a) == 0 for a in arrays)
-
-
 __all__ = [
     "DRIVES",
     "MODELS",
