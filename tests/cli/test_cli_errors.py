@@ -102,3 +102,10 @@ def test_resume_from_a_damaged_file_names_it(tmp_path, damaged, message):
     bad.write_text("damaged\n")
     line = error_line("run", str(cfg), "--out", str(out), "--resume", "--no-progress")
     assert message in line and str(bad) in line
+
+
+@pytest.mark.parametrize("value", ["0", "-3"])
+def test_movie_max_frames_must_be_positive(one_frame_file, tmp_path, value):
+    line = error_line("movie", str(one_frame_file), "-o", str(tmp_path / "m.gif"), "--max-frames", value)
+    assert f"max_frames: must be >= 1 (or None for all), got {value}" in line
+    assert not (tmp_path / "m.gif").exists()

@@ -162,6 +162,8 @@ def movie(h5path, out, fps: float = 10.0, stride: int = 1, max_frames: int | Non
         raise ValueError(f"fps: must be > 0, got {fps}")
     if stride < 1:
         raise ValueError(f"stride: must be >= 1, got {stride}")
+    if max_frames is not None and max_frames < 1:
+        raise ValueError(f"max_frames: must be >= 1 (or None for all), got {max_frames}")
     with H5MDReader(h5path) as r:
         idx = frame_indices(r.n_frames)[::stride]
         if max_frames is not None:
