@@ -153,7 +153,10 @@ def reproduce(output, quick):
     """Reproduce the paper: theory figures (and later simulation points) plus a summary into a directory."""
     from vibrobed.figures.pipeline import reproduce as run
 
-    ctx = run(output, quick=quick, progress=lambda stage: click.echo(f"[{stage}]", err=True))
+    try:
+        ctx = run(output, quick=quick, progress=lambda stage: click.echo(f"[{stage}]", err=True))
+    except OSError as err:  # e.g. an output directory that cannot be created
+        raise click.ClickException(f"-o/--output {output}: {err.strerror or err}") from None
     for path in ctx.files:
         click.echo(str(path))
 
@@ -248,7 +251,7 @@ def run_command(config_path: str, as_json: bool, out: str | None, resume: bool, 
     try:
         result = run(config_path, out, resume=resume, overwrite=overwrite, checkpoint_every=checkpoint_every,
                      progress=False if no_progress else None)
-    except (ConfigError, OutputExists, ResumeError, SimulationStuck) as err:
+    except (ConfigError, OutputExists, ResumeError, SimulationStuck, OSError) as err:
         raise click.ClickException(str(err)) from None
     summary = dict(result.summary)
     summary["cpu_seconds"] = result.cpu_seconds

@@ -229,6 +229,8 @@ def run(
     ck_path = Path(checkpoint) if checkpoint is not None else (checkpoint_path(out_path) if out_path else None)
     if resume and out_path is None:
         raise ResumeError("resume: needs the output file (--out) of the run to continue")
+    if out_path is not None and not out_path.parent.is_dir():  # before any simulated time is spent
+        raise FileNotFoundError(f"{out_path}: the directory {out_path.parent} does not exist")
     if out_path is not None and out_path.exists() and not (resume or overwrite):
         raise OutputExists(
             f"{out_path}: exists; pass --resume to continue that run from its checkpoint "

@@ -109,3 +109,17 @@ def test_movie_max_frames_must_be_positive(one_frame_file, tmp_path, value):
     line = error_line("movie", str(one_frame_file), "-o", str(tmp_path / "m.gif"), "--max-frames", value)
     assert f"max_frames: must be >= 1 (or None for all), got {value}" in line
     assert not (tmp_path / "m.gif").exists()
+
+
+def test_run_into_a_missing_directory_fails_before_simulating(tmp_path):
+    cfg = tmp_path / "bed.toml"
+    cfg.write_text(SHORT_BED)
+    line = error_line("run", str(cfg), "--out", str(tmp_path / "missing" / "bed.h5"), "--no-progress")
+    assert "does not exist" in line and str(tmp_path / "missing") in line
+
+
+def test_reproduce_into_a_path_that_cannot_be_a_directory(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file, not a directory\n")
+    line = error_line("reproduce", "-o", str(blocker / "results"))
+    assert "-o/--output" in line and str(blocker / "results") in line
