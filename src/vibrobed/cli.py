@@ -24,6 +24,11 @@ def info() -> None:
 
 
 # --- theory, figures, reproduce (owner: theory) ------------------------------------------------
+# The names vibrobed.theory accepts, spelt out so that `vibrobed --help` need not import numpy
+# (tests/cli/test_theory_cli.py checks them against vibrobed.theory).
+CLOSURE_NAMES = ("paper", "verlet-levesque", "henderson", "ideal")
+DRIVE_NAMES = ("symmetric-sawtooth", "asymmetric-sawtooth", "sine")
+MODEL_NAMES = ("dense", "dilute")
 _THEORY_ROWS = [
     ("T0", "temperature per velocity component"),
     ("epsilon", "U0^2 / T0"),
@@ -84,11 +89,11 @@ def _theory_table(table: dict) -> dict:
 @click.option("--e", "e", type=float, help="coefficient of restitution, in (0, 1]")
 @click.option("--U0", "U0", type=float, help="floor velocity amplitude")
 @click.option("--U2", "U2", type=float, help="mean square floor velocity <U^2> (instead of U0)")
-@click.option("--drive", type=click.Choice(["symmetric-sawtooth", "asymmetric-sawtooth", "sine"]),
+@click.option("--drive", type=click.Choice(DRIVE_NAMES),
               default=None, help="floor waveform [symmetric-sawtooth]")
-@click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default=None,
+@click.option("--closure", type=click.Choice(CLOSURE_NAMES), default=None,
               help="equation-of-state closure [paper]")
-@click.option("--model", type=click.Choice(["dense", "dilute"]), default=None, help="theory [dense]")
+@click.option("--model", type=click.Choice(MODEL_NAMES), default=None, help="theory [dense]")
 @click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
@@ -133,7 +138,7 @@ def theory(config, as_json, **options):
 @click.argument("name", type=click.Choice(["fig1", "fig2", "fig3", "fig4"]))
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
               help="output file (.png, .pdf or .svg)")
-@click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default="paper",
+@click.option("--closure", type=click.Choice(CLOSURE_NAMES), default="paper",
               show_default=True)
 def figure(name, output, closure):
     """Draw one of the paper's figures (theory lines) into a file."""

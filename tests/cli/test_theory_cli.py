@@ -95,3 +95,12 @@ def _fig2():
     from vibrobed.figures import fig2
 
     return fig2.parameters()
+
+
+def test_cli_choices_are_the_names_the_theory_accepts():
+    from vibrobed import cli
+    from vibrobed.theory import CLOSURES, DRIVES, MODELS
+
+    assert sorted(cli.CLOSURE_NAMES) == sorted(CLOSURES)
+    assert sorted(cli.DRIVE_NAMES) == sorted(DRIVES)
+    assert sorted(cli.MODEL_NAMES) == sorted(MODELS)
