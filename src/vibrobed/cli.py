@@ -257,7 +257,9 @@ def run_command(config_path: str, as_json: bool, out: str | None, resume: bool, 
         result = run(config_path, out, resume=resume, overwrite=overwrite, checkpoint_every=checkpoint_every,
                      progress=False if no_progress else None)
     except (ConfigError, OutputExists, ResumeError, SimulationStuck, OSError) as err:
-        raise click.ClickException(str(err)) from None
+        # one line: "invalid configuration:\n  a: ...\n  b: ..." -> "invalid configuration: a: ...; b: ..."
+        head, *rest = str(err).splitlines() or [""]
+        raise click.ClickException(" ".join([head, "; ".join(r.strip() for r in rest)]).strip()) from None
     summary = dict(result.summary)
     summary["cpu_seconds"] = result.cpu_seconds
     if as_json:

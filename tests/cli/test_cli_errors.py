@@ -123,3 +123,10 @@ def test_reproduce_into_a_path_that_cannot_be_a_directory(tmp_path):
     blocker.write_text("a file, not a directory\n")
     line = error_line("reproduce", "-o", str(blocker / "results"))
     assert "-o/--output" in line and str(blocker / "results") in line
+
+
+def test_run_config_errors_are_one_line_naming_each_field(tmp_path):
+    cfg = tmp_path / "bed.toml"
+    cfg.write_text(SHORT_BED.replace("e = 0.95", "ee = 0.95").replace("U0 = 0.5", "U0 = -0.5"))
+    line = error_line("run", str(cfg), "--json")
+    assert line.startswith("Error: invalid configuration: ") and "physics.ee" in line and "drive.U0" in line
