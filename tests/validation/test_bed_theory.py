@@ -1,0 +1,236 @@
+"""The vibrated bed against the kinetic theory (Sunthar & Kumaran; Kumaran 1998).
+
+Every run is seeded, ends with `check_invariants() == []`, and is time-averaged by
+`BedAccumulator` (block errors). The measured numbers and the reasoning behind each tolerance
+are in docs/validation.md.
+
+How the tolerances are set. The theory is the leading term of an expansion in
+eps^(1/2) = U0 / T^(1/2) (the floor's velocity against the thermal speed): the first neglected
+terms are O(eps^(1/2)) relative. We allow half of that, SYST = eps^(1/2) / 2, for quantities
+that the theory predicts absolutely (T, the decay length, S, D), plus 3 standard errors
+of the measurement (block error or Flyvbjerg-Petersen error, whichever is larger).
+Quantities that are exact whatever the theory's accuracy (the energy balance, the barometric
+relation between decay length and measured temperature at leading order) get statistical
+tolerances only, or the same rule where the first-order temperature gradient enters.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from bed_helpers import bed_config, decay_length, run_bed
+from vibrobed.theory import scan, solve
+
+G = 1.0
+
+
+def stat_err(summary, key):
+    """Largest of the block error and (for T, h) the Flyvbjerg-Petersen error."""
+    err = summary[f"{key}_err"]
+    fp = summary.get(f"{key}_err_fp")
+    return max(err, fp) if fp is not None else err
+
+
+def no_fall_through(run, amplitude):
+    """No disk centre was ever sampled below the lowest floor position (z = -A)."""
+    p = run.profiles
+    below = p["z_edges"][1:] < -amplitude - 1e-9
+    return float(np.sum(p["counts"][below])) == 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. Dilute, nearly elastic, small-amplitude symmetric sawtooth: the low-density theory.
+#    N sigma = 1, e = 0.98: eps = pi N sigma (1 - e^2) / (4 sqrt 2) = 0.022, eps^(1/2) = 0.148;
+#    T0 = 45.5, nu0 = 0.017; A = 0.01 << T0/g; e_w = 1. Started hot (T = 2 T0: the total energy
+#    of the steady bed, kinetic 2 T plus potential g h = T per disk, so the equilibration is short
+#    compared with the energy relaxation time ~ 2 T^(1/2) / (sqrt(pi) (1 - e^2) N sigma g) = 190).
+DILUTE = dict(Ns=1.0, e=0.98, U0=1.0, A=0.01, n=100)
+
+
+@pytest.fixture(scope="module")
+def dilute():
+    p = DILUTE
+    theory = solve(p["Ns"], G, p["e"], p["U0"], model="dilute")
+    T0 = theory.T0
+    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=2 * T0, seed=4)
+    run = run_bed(cfg, equilibrate=800.0, duration=12000.0, sample_every=1.0, z_max=6 * T0,
+                  coarse_edges=np.linspace(0.25 * T0, 2.5 * T0, 19))
+    return run, theory
+
+
+def test_dilute_run_is_clean(dilute):
+    run, _ = dilute
+    assert run.invariants == []
+    assert no_fall_through(run, DILUTE["A"])
+    assert abs(run.energy_drift) < 1e-9  # exact bookkeeping: E_now - E_then = gained - lost
+
+
+def test_dilute_temperature_matches_low_density_theory(dilute):
+    run, th = dilute
+    s = run.summary
+    tol = 0.5 * math.sqrt(th.epsilon) + 3 * stat_err(s, "T") / th.T0
+    print(f"T/T0 = {s['T'] / th.T0:.4f} +- {stat_err(s, 'T') / th.T0:.4f}, tol {tol:.3f}")
+    assert s["T"] / th.T0 == pytest.approx(1.0, abs=tol)
+    # The floor feeds only the vertical component; pair collisions share it out. The residual
+    # anisotropy is of the order of the energy lost per collision, 1 - e^2 = 0.04.
+    assert 1.0 <= s["Ty"] / s["Tx"] < 1.0 + 3 * (1 - DILUTE["e"] ** 2)
+
+
+def test_dilute_profile_is_exponential_with_decay_length_T_over_g(dilute):
+    run, th = dilute
+    L, L_err = decay_length(run)
+    tol = 0.5 * math.sqrt(th.epsilon) + 3 * L_err / th.T0
+    print(f"L g/T0 = {L * G / th.T0:.4f} +- {L_err * G / th.T0:.4f}, tol {tol:.3f}; L g/T = {L * G / run.summary['T']:.4f}")
+    assert L * G / th.T0 == pytest.approx(1.0, abs=tol)
+    # Exponential shape: every coarse bin (0.25 to 2.5 decay lengths, density falling ninefold)
+    # lies on the fitted exponential within 4 of its block errors.
+    edges, c = run.coarse_edges, run.coarse_counts
+    zc = 0.5 * (edges[:-1] + edges[1:])
+    mean = c.mean(axis=0)
+    blocks = np.array([b.mean(axis=0) for b in np.array_split(c, 16)])
+    err = blocks.std(axis=0, ddof=1) / 4.0
+    slope, icpt = np.polyfit(zc, np.log(mean), 1, w=mean / err)
+    resid = (mean - np.exp(icpt + slope * zc)) / err
+    print("profile residuals / error:", np.round(resid, 2))
+    assert np.max(np.abs(resid)) < 4.0
+
+
+def test_dilute_source_and_dissipation_balance_and_match_theory(dilute):
+    run, th = dilute
+    s = run.summary
+    # Balance: S - D (e_w = 1, no floor losses) is consistent with zero.
+    assert s["floor_loss"] == 0.0
+    assert abs(s["energy_balance_steady"]) < 3 * s["energy_balance_steady_err"]
+    # Both agree with the theory's S0 = D0 = (sqrt(pi)/2)(1 - e^2) N^2 sigma g T0^(1/2).
+    D0 = math.sqrt(math.pi) / 2 * (1 - DILUTE["e"] ** 2) * DILUTE["Ns"] ** 2 * G * math.sqrt(th.T0)
+    assert th.S == pytest.approx(D0, rel=1e-12)
+    for key in ("S", "D"):
+        tol = 0.5 * math.sqrt(th.epsilon) + 3 * s[f"{key}_err"] / th.S
+        print(f"{key}/S0 = {s[key] / th.S:.4f} +- {s[key + '_err'] / th.S:.4f}, tol {tol:.3f}")
+        assert s[key] / th.S == pytest.approx(1.0, abs=tol)
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. The dense bed of the paper's Fig. 2: eps = 0.3, N sigma = 3, g = 1, U0 = 1, and e from
+#    eps = pi N sigma (1 - e^2) / (4 sqrt 2): e = 0.905504. The dense theory gives T0 = 3.197,
+#    nu0 = 0.328; the dilute one T0 = 3.333 and a wall area fraction of 0.707.
+FIG2 = dict(Ns=3.0, U0=1.0, A=0.01, n=300)
+FIG2["e"] = math.sqrt(1.0 - 0.3 * 4.0 * math.sqrt(2.0) / (math.pi * FIG2["Ns"]))
+
+
+@pytest.fixture(scope="module")
+def dense():
+    p = FIG2
+    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=3.0, seed=1)
+    run = run_bed(cfg, equilibrate=100.0, duration=3000.0, sample_every=0.5, z_max=40.0)
+    return run, solve(p["Ns"], G, p["e"], p["U0"]), solve(p["Ns"], G, p["e"], p["U0"], model="dilute")
+
+
+def profile_distance(run, theory, z_lo=0.0, z_hi=20.0):
+    """Relative L2 distance of the measured centre area fraction from the theory's nu(z)."""
+    p = run.profiles
+    sel = (p["z"] > z_lo) & (p["z"] < z_hi)
+    nu, ref = p["nu_centre"][sel], theory.profile(p["z"][sel])
+    return float(np.sqrt(np.sum((nu - ref) ** 2) / np.sum(ref**2)))
+
+
+def test_dense_run_is_clean(dense):
+    run = dense[0]
+    assert run.invariants == []
+    assert no_fall_through(run, FIG2["A"])
+
+
+def test_dense_profile_agrees_with_dense_theory_better_than_with_dilute(dense):
+    run, den, dil = dense
+    assert den.epsilon == pytest.approx(0.3128, abs=1e-3) and dil.epsilon == pytest.approx(0.3, rel=1e-12)
+    d_den, d_dil = profile_distance(run, den), profile_distance(run, dil)
+    print(f"L2 distance of nu(z), 0 < z < 20: dense {d_den:.3f}, dilute {d_dil:.3f}")
+    # Measured 0.12 against 0.47; the dense theory misses the first-order temperature gradient
+    # (density maximum above the floor). The nu(z) block errors are ~1 %, far below either.
+    assert d_den < 0.2
+    assert d_den < 0.5 * d_dil
+
+
+def test_dense_temperature_and_height_agree_with_dense_theory_better(dense):
+    run, den, dil = dense
+    s = run.summary
+    dT = stat_err(s, "T")
+    r_den, r_dil = s["T"] / den.T0, s["T"] / dil.T0
+    print(f"T/T0: dense {r_den:.4f}, dilute {r_dil:.4f} (+- {dT / den.T0:.4f}); "
+          f"h = {s['h']:.3f} +- {stat_err(s, 'h'):.3f}: dense {den.h:.3f}, dilute {dil.h:.3f}")
+    assert r_den == pytest.approx(1.0, abs=0.5 * math.sqrt(den.epsilon) + 3 * dT / den.T0)
+    # The two theories' T0 differ by only 4 %: closer to the dense one by more than 3 errors.
+    assert abs(r_dil - 1.0) - abs(r_den - 1.0) > 3 * dT / den.T0
+    # The centre of mass separates them clearly (dense 5.27, dilute 3.33).
+    dh = stat_err(s, "h")
+    assert abs(s["h"] - den.h) < 0.25 * abs(s["h"] - dil.h)
+    assert s["h"] / den.h == pytest.approx(1.0, abs=0.5 * math.sqrt(den.epsilon) + 3 * dh / den.h)
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. Energy balance in steady state: S = D + floor losses, within the block errors; with an
+#    inelastic floor the losses are resolved (the case where an older engine lost a disk
+#    through the floor: e_w = 0.8).
+@pytest.fixture(scope="module")
+def lossy_floor():
+    p = FIG2
+    cfg = bed_config(200, 200 / p["Ns"], p["e"], 1.5, 0.02, g=G, e_wall=0.8, T_init=3.0, seed=7)
+    return run_bed(cfg, equilibrate=100.0, duration=2000.0, sample_every=0.5, z_max=40.0)
+
+
+@pytest.mark.parametrize("case", ["dilute", "dense", "lossy_floor"])
+def test_energy_balance_closes_in_steady_state(case, request):
+    run = request.getfixturevalue(case)
+    run = run[0] if isinstance(run, tuple) else run
+    s = run.summary
+    assert run.invariants == []
+    assert no_fall_through(run, run.config["drive"]["amplitude"])
+    # Exact bookkeeping: S - D - floor_loss - dE/dt vanishes to round-off.
+    assert abs(s["energy_balance"]) < 1e-9 * s["S"]
+    # Steady state: S - D - floor_loss is zero within 3 block errors.
+    print(f"{case}: S {s['S']:.5g} D {s['D']:.5g} floor_loss {s['floor_loss']:.5g} "
+          f"balance {s['energy_balance_steady']:.3g} +- {s['energy_balance_steady_err']:.3g}")
+    assert abs(s["energy_balance_steady"]) < 3 * s["energy_balance_steady_err"]
+    if run.config["physics"]["e_wall"] < 1.0:
+        assert s["floor_loss"] > 10 * s["floor_loss_err"] > 0.0
+    else:
+        assert s["floor_loss"] == 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. The McNamara-Luding central set (N = 3.2, e = 0.95, g = 1), symmetric sawtooth, at U0 = 1
+#    (dense, x = 13.8) and U0 = 3 (dilute, x = 106): Cpp against x = 2(h - h0)/sigma.
+ML = dict(N=3.2, e=0.95, A=0.01, n=320)
+
+
+@pytest.fixture(scope="module")
+def mcnamara_luding():
+    out = {}
+    for U0, every in ((1.0, 0.5), (3.0, 1.0)):
+        th = solve(ML["N"], G, ML["e"], U0)
+        cfg = bed_config(ML["n"], ML["n"] / ML["N"], ML["e"], U0, ML["A"], g=G, T_init=2 * th.T0, seed=1)
+        out[U0] = run_bed(cfg, equilibrate=200.0, duration=2000.0, sample_every=every, z_max=8 * th.T0 + 15)
+    curve = scan(ML["N"], G, ML["e"], U0=np.geomspace(0.2, 20.0, 400))
+    return out, curve[curve.feasible]
+
+
+def test_mcnamara_luding_cpp_follows_the_dense_theory_curve(mcnamara_luding):
+    runs, curve = mcnamara_luding
+    plateau = math.sqrt(math.pi / 2) * (1 + ML["e"])  # the low-density theory: Cpp independent of x
+    cpp = {}
+    for U0, run in runs.items():
+        s = run.summary
+        assert run.invariants == []
+        th = float(np.interp(s["x"], curve["x"].to_numpy(), curve["Cpp"].to_numpy()))
+        print(f"U0={U0}: x = {s['x']:.2f} +- {s['x_err']:.2f}, Cpp = {s['Cpp']:.4f} +- {s['Cpp_err']:.4f}, "
+              f"theory Cpp(x) = {th:.4f}, plateau {plateau:.4f}; T = {s['T']:.3f} vs T0 {solve(ML['N'], G, ML['e'], U0).T0:.3f}")
+        # Generous: eps ~ 0.18 here, eps^(1/2)/2 = 0.21; measured within 5 %. We use 10 %.
+        assert s["Cpp"] / th == pytest.approx(1.0, abs=0.10)
+        # Closer to the dense curve than to the low-density plateau.
+        assert abs(s["Cpp"] - th) < abs(s["Cpp"] - plateau)
+        cpp[U0] = (s["Cpp"], s["Cpp_err"])
+    # The dense theory's lowering of Cpp in the dense bed (2.23 at U0 = 1 against 2.41 at U0 = 3)
+    # is seen in the simulation, beyond its errors.
+    (c1, e1), (c3, e3) = cpp[1.0], cpp[3.0]
+    assert c3 - c1 > 5 * math.hypot(e1, e3)
