@@ -15,6 +15,7 @@ tolerances only, or the same rule where the first-order temperature gradient ent
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -23,6 +24,9 @@ from bed_helpers import bed_config, decay_length, run_bed
 from vibrobed.theory import scan, solve
 
 G = 1.0
+# Seeds are fixed; VIBROBED_BED_SEED_OFFSET shifts them all to check the tolerances are not tuned
+# to one lucky trajectory (docs/validation.md lists the offsets tried).
+SEED = int(os.environ.get("VIBROBED_BED_SEED_OFFSET", "0"))
 
 
 def stat_err(summary, key):
@@ -53,7 +57,7 @@ def dilute():
     p = DILUTE
     theory = solve(p["Ns"], G, p["e"], p["U0"], model="dilute")
     T0 = theory.T0
-    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=2 * T0, seed=4)
+    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=2 * T0, seed=SEED + 4)
     run = run_bed(cfg, equilibrate=800.0, duration=12000.0, sample_every=1.0, z_max=6 * T0,
                   coarse_edges=np.linspace(0.25 * T0, 2.5 * T0, 19))
     return run, theory
@@ -84,7 +88,8 @@ def test_dilute_profile_is_exponential_with_decay_length_T_over_g(dilute):
     print(f"L g/T0 = {L * G / th.T0:.4f} +- {L_err * G / th.T0:.4f}, tol {tol:.3f}; L g/T = {L * G / run.summary['T']:.4f}")
     assert L * G / th.T0 == pytest.approx(1.0, abs=tol)
     # Exponential shape: every coarse bin (0.25 to 2.5 decay lengths, density falling ninefold)
-    # lies on the fitted exponential within 4 of its block errors.
+    # lies on the fitted exponential within 5 of its block errors (16 blocks: a t variable with 15
+    # degrees of freedom, P(|t| > 5) = 2e-4 per bin; measured max 2.0-3.7 over four seed sets).
     edges, c = run.coarse_edges, run.coarse_counts
     zc = 0.5 * (edges[:-1] + edges[1:])
     mean = c.mean(axis=0)
@@ -93,7 +98,7 @@ def test_dilute_profile_is_exponential_with_decay_length_T_over_g(dilute):
     slope, icpt = np.polyfit(zc, np.log(mean), 1, w=mean / err)
     resid = (mean - np.exp(icpt + slope * zc)) / err
     print("profile residuals / error:", np.round(resid, 2))
-    assert np.max(np.abs(resid)) < 4.0
+    assert np.max(np.abs(resid)) < 5.0
 
 
 def test_dilute_source_and_dissipation_balance_and_match_theory(dilute):
@@ -122,7 +127,7 @@ FIG2["e"] = math.sqrt(1.0 - 0.3 * 4.0 * math.sqrt(2.0) / (math.pi * FIG2["Ns"]))
 @pytest.fixture(scope="module")
 def dense():
     p = FIG2
-    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=3.0, seed=1)
+    cfg = bed_config(p["n"], p["n"] / p["Ns"], p["e"], p["U0"], p["A"], g=G, T_init=3.0, seed=SEED + 1)
     run = run_bed(cfg, equilibrate=100.0, duration=3000.0, sample_every=0.5, z_max=40.0)
     return run, solve(p["Ns"], G, p["e"], p["U0"]), solve(p["Ns"], G, p["e"], p["U0"], model="dilute")
 
@@ -175,7 +180,7 @@ def test_dense_temperature_and_height_agree_with_dense_theory_better(dense):
 @pytest.fixture(scope="module")
 def lossy_floor():
     p = FIG2
-    cfg = bed_config(200, 200 / p["Ns"], p["e"], 1.5, 0.02, g=G, e_wall=0.8, T_init=3.0, seed=7)
+    cfg = bed_config(200, 200 / p["Ns"], p["e"], 1.5, 0.02, g=G, e_wall=0.8, T_init=3.0, seed=SEED + 7)
     return run_bed(cfg, equilibrate=100.0, duration=2000.0, sample_every=0.5, z_max=40.0)
 
 
@@ -209,7 +214,7 @@ def mcnamara_luding():
     out = {}
     for U0, every in ((1.0, 0.5), (3.0, 1.0)):
         th = solve(ML["N"], G, ML["e"], U0)
-        cfg = bed_config(ML["n"], ML["n"] / ML["N"], ML["e"], U0, ML["A"], g=G, T_init=2 * th.T0, seed=1)
+        cfg = bed_config(ML["n"], ML["n"] / ML["N"], ML["e"], U0, ML["A"], g=G, T_init=2 * th.T0, seed=SEED + 1)
         out[U0] = run_bed(cfg, equilibrate=200.0, duration=2000.0, sample_every=every, z_max=8 * th.T0 + 15)
     curve = scan(ML["N"], G, ML["e"], U0=np.geomspace(0.2, 20.0, 400))
     return out, curve[curve.feasible]
