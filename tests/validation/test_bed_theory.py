@@ -101,6 +101,44 @@ def test_dilute_profile_is_exponential_with_decay_length_T_over_g(dilute):
     assert np.max(np.abs(resid)) < 5.0
 
 
+def test_dilute_collision_rates_are_those_of_the_local_maxwellian_gas(dilute):
+    """The kinetic rates behind S0 and D0, evaluated with the *measured* T and profiles.
+
+    For a Maxwellian gas at temperature T: floor collisions per unit width and time
+    rho0 (T/2pi)^(1/2) = N g / (2 pi T)^(1/2); pair collisions per unit area and time
+    sigma g0 rho^2 (pi T)^(1/2) (collision strip 2 sigma, mean relative speed (pi T)^(1/2), each
+    collision counted once), and the energy lost per area sqrt(pi) sigma (1-e^2) g0 rho^2 T^(3/2).
+    Hence the paper's ratio of per-disk pair to floor collision frequencies sqrt(2) pi N sigma.
+    These hold at leading order whatever T is, so they test the engine's collision statistics
+    separately from the temperature the balance selects.
+    """
+    run, th = dilute
+    s, p = run.summary, run.profiles
+    W, e, Ns = run.config["system"]["width"], DILUTE["e"], DILUTE["Ns"]
+    dz = np.diff(p["z_edges"])
+    nu = p["nu_centre"]
+    rho = 4.0 * nu / math.pi
+    T = np.where(np.isfinite(p["T"]), p["T"], 0.0)  # T(z) is NaN only in empty bins
+    g0 = (16 - 7 * nu - nu**3 / (4 * (1 - nu) ** 2)) / (16 * (1 - nu) ** 2)
+    per_width_time = s["duration"] * W
+    checks = {
+        "floor rate / N g (2 pi T)^-1/2": (s["floor_collisions"], s["floor_collisions_err"],
+                                           per_width_time * Ns * G / math.sqrt(2 * math.pi * s["T"])),
+        "pair rate / local Enskog": (s["collisions"], s["collisions_err"],
+                                     per_width_time * math.sqrt(math.pi) * np.sum(g0 * rho**2 * np.sqrt(T) * dz)),
+        "D / local Enskog": (s["D"], s["D_err"],
+                             math.sqrt(math.pi) * (1 - e**2) * np.sum(g0 * rho**2 * T**1.5 * dz)),
+    }
+    syst = 0.5 * math.sqrt(th.epsilon)
+    for name, (val, err, ref) in checks.items():
+        print(f"{name} = {val / ref:.4f} +- {err / ref:.4f}")
+        assert val / ref == pytest.approx(1.0, abs=syst + 3 * err / ref)
+    ratio = 2.0 * s["collisions"] / s["floor_collisions"]
+    rel_err = math.hypot(s["collisions_err"] / s["collisions"], s["floor_collisions_err"] / s["floor_collisions"])
+    print(f"per-disk pair / floor collision frequency {ratio:.4f} vs sqrt(2) pi N sigma = {math.sqrt(2) * math.pi * Ns:.4f}")
+    assert ratio / (math.sqrt(2) * math.pi * Ns) == pytest.approx(1.0, abs=syst + 3 * rel_err)
+
+
 def test_dilute_source_and_dissipation_balance_and_match_theory(dilute):
     run, th = dilute
     s = run.summary
@@ -239,3 +277,62 @@ def test_mcnamara_luding_cpp_follows_the_dense_theory_curve(mcnamara_luding):
     # is seen in the simulation, beyond its errors.
     (c1, e1), (c3, e3) = cpp[1.0], cpp[3.0]
     assert c3 - c1 > 5 * math.hypot(e1, e3)
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. Asymmetric sawtooth (rises at U0, returns instantly): the central set at U0 = 1.
+#    Every floor contact happens while the floor rises at +U0 (it cannot be reached while it
+#    jumps down), and in steady state the floor carries the bed's weight on average, so the
+#    work it does is exactly S = U0 x (mean force) = N g U0, whatever the state of the bed.
+#    Balancing that with the dense theory's dissipation D0(T) gives the temperature.
+@pytest.fixture(scope="module")
+def asymmetric():
+    cfg = bed_config(ML["n"], ML["n"] / ML["N"], ML["e"], 1.0, ML["A"], g=G, T_init=30.0, seed=SEED + 2,
+                     waveform="asymmetric-sawtooth")
+    return run_bed(cfg, equilibrate=200.0, duration=2000.0, sample_every=0.5, z_max=150.0)
+
+
+def dense_balance_with_source(S):
+    """Dense theory state whose source is S: solve for the <U^2> that makes S0 = S."""
+    from scipy.optimize import brentq
+
+    U2 = brentq(lambda u2: solve(ML["N"], G, ML["e"], U2=u2).S - S, 0.05, 1e3, xtol=1e-12)  # above the coldest admissible bed
+    return solve(ML["N"], G, ML["e"], U2=U2)
+
+
+def test_asymmetric_sawtooth_source_is_exactly_the_weight_times_U0(asymmetric):
+    s = asymmetric.summary
+    assert asymmetric.invariants == []
+    assert no_fall_through(asymmetric, ML["A"])
+    exact = ML["N"] * G * 1.0
+    print(f"S = {s['S']:.5f} +- {s['S_err']:.5f}, N g U0 = {exact}")
+    # Residual: the change of the bed's vertical momentum over the window (bounded), divided by
+    # width x duration; the block error covers it.
+    assert abs(s["S"] - exact) < 3 * s["S_err"] + 1e-3 * exact
+    assert abs(s["energy_balance_steady"]) < 3 * s["energy_balance_steady_err"]
+
+
+def test_asymmetric_sawtooth_temperature_from_the_exact_source(asymmetric):
+    s = asymmetric.summary
+    th = dense_balance_with_source(ML["N"] * G * 1.0)
+    eps = 1.0 / th.T0
+    print(f"T = {s['T']:.3f} +- {stat_err(s, 'T'):.3f} vs dense balance with S = N g U0: {th.T0:.3f}; "
+          f"x {s['x']:.2f} vs {th.x:.2f}")
+    assert s["T"] / th.T0 == pytest.approx(1.0, abs=0.5 * math.sqrt(eps) + 3 * stat_err(s, "T") / th.T0)
+    # Cpp(x) still follows the dense curve (McNamara-Luding's collapse is drive independent).
+    curve = scan(ML["N"], G, ML["e"], U0=np.geomspace(0.2, 20.0, 400))
+    curve = curve[curve.feasible]
+    cpp_th = float(np.interp(s["x"], curve["x"].to_numpy(), curve["Cpp"].to_numpy()))
+    print(f"Cpp = {s['Cpp']:.4f} +- {s['Cpp_err']:.4f} vs theory curve at x: {cpp_th:.4f}")
+    assert s["Cpp"] / cpp_th == pytest.approx(1.0, abs=0.10)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "theory: drive='asymmetric-sawtooth' uses S0 = 2 sqrt(2/pi) T0^(1/2) <U^2> g0 rho0 with "
+    "<U^2> = U0^2, as for the symmetric sawtooth. That source assumes the floor velocity at contact "
+    "averages to zero; with an instant return every contact sees +U0 and the exact source is "
+    "N g U0 (larger by ~ eps^(-1/2)). The simulated T is 2.6-2.7 x the theory's T0 (14.7-14.9 vs 5.58)."))
+def test_asymmetric_sawtooth_temperature_matches_the_theory_drive_model(asymmetric):
+    s = asymmetric.summary
+    th = solve(ML["N"], G, ML["e"], 1.0, drive="asymmetric-sawtooth")
+    assert s["T"] / th.T0 == pytest.approx(1.0, abs=0.5 * math.sqrt(th.epsilon) + 3 * stat_err(s, "T") / th.T0)
