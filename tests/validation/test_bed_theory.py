@@ -21,7 +21,9 @@ import numpy as np
 import pytest
 
 from bed_helpers import bed_config, decay_length, run_bed
-from vibrobed.theory import scan, solve
+from scipy.optimize import brentq
+
+from vibrobed.theory import admissible_range, scan, solve
 
 G = 1.0
 # Seeds are fixed; VIBROBED_BED_SEED_OFFSET shifts them all to check the tolerances are not tuned
@@ -41,6 +43,54 @@ def no_fall_through(run, amplitude):
     p = run.profiles
     below = p["z_edges"][1:] < -amplitude - 1e-9
     return float(np.sum(p["counts"][below])) == 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 0. Elastic bed on a static floor (no driving): an equilibrium hard-disk gas under gravity.
+#    The dense theory's profile at the measured temperature is then exact up to the closure's
+#    equation of state and the local-density approximation, which misses the floor's layering
+#    (within ~1 sigma of the floor). N sigma = 3, T ~ 3.3 (the density of the Fig. 2 bed).
+def theory_at_temperature(N, T, closure="paper"):
+    """The dense theory's state (hydrostatic profile with the closure's EOS) at temperature T.
+
+    The profile depends on N, g, T0 and the closure only; solve() fixes T0 by the energy
+    balance, so pick the <U^2> that gives T0 = T (e is then immaterial)."""
+    lo = 1e-9 if closure == "ideal" else admissible_range(N, G, 0.95, closure=closure)["U2_min"] * (1 + 1e-6)
+    U2 = brentq(lambda u2: solve(N, G, 0.95, U2=u2, closure=closure).T0 - T, lo, 1e4, xtol=1e-14, rtol=1e-14)
+    return solve(N, G, 0.95, U2=U2, closure=closure)
+
+
+@pytest.fixture(scope="module")
+def elastic():
+    cfg = {"system": {"kind": "bed", "n_disks": 300, "width": 100.0},
+           "physics": {"e": 1.0, "e_wall": 1.0, "tc": 0.0, "T": 7.0, "g": G},
+           "drive": {"waveform": "static"}, "run": {"seed": SEED + 3}}
+    return run_bed(cfg, equilibrate=50.0, duration=2000.0, sample_every=0.5, z_max=60.0)
+
+
+def test_elastic_bed_conserves_energy_and_matches_dense_equilibrium(elastic):
+    run = elastic
+    s, p = run.summary, run.profiles
+    assert run.invariants == []
+    assert abs(run.energy_drift) < 1e-10
+    assert s["S"] == 0.0 and s["D"] == 0.0 and s["floor_loss"] == 0.0
+    T, Ns = s["T"], 3.0
+    # Contact theorem: the floor carries the weight, p_wall = rho(0) T = N g exactly at any density.
+    nu_contact = math.pi / 4 * Ns * G / T
+    print(f"T = {T:.4f} +- {s['T_err']:.4f}; nu0 = {s['nu0']:.4f} +- {s['nu0_err']:.4f} vs contact theorem {nu_contact:.4f}")
+    # 1 %: the bias of the 5-bin exponential extrapolation in the steep contact peak (docs/output.md).
+    assert s["nu0"] == pytest.approx(nu_contact, abs=3 * s["nu0_err"] + 0.01 * nu_contact)
+    z, nu = p["z"], p["nu_centre"]
+    sel = (z > 1.0) & (z < 8 * T)  # above the contact layer
+    dist = {}
+    for closure in ("paper", "ideal"):
+        ref = theory_at_temperature(Ns, T, closure).profile(z[sel])
+        dist[closure] = float(np.sqrt(np.sum((nu[sel] - ref) ** 2) / np.sum(ref**2)))
+    print(f"L2 distance of nu(z), z > 1: dense {dist['paper']:.3f}, ideal gas {dist['ideal']:.3f}")
+    # Measured 0.045 against 0.36: the layering below z = 1 holds a few % more disks than the
+    # local-density profile, which lowers the profile above it by about as much.
+    assert dist["paper"] < 0.08
+    assert dist["paper"] < 0.25 * dist["ideal"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -294,8 +344,6 @@ def asymmetric():
 
 def dense_balance_with_source(S):
     """Dense theory state whose source is S: solve for the <U^2> that makes S0 = S."""
-    from scipy.optimize import brentq
-
     U2 = brentq(lambda u2: solve(ML["N"], G, ML["e"], U2=u2).S - S, 0.05, 1e3, xtol=1e-12)  # above the coldest admissible bed
     return solve(ML["N"], G, ML["e"], U2=U2)
 
