@@ -322,6 +322,10 @@ def test_mcnamara_luding_cpp_follows_the_dense_theory_curve(mcnamara_luding):
         assert s["Cpp"] / th == pytest.approx(1.0, abs=0.10)
         # Closer to the dense curve than to the low-density plateau.
         assert abs(s["Cpp"] - th) < abs(s["Cpp"] - plateau)
+        # The centre of mass is an absolute prediction: SYST + 3 errors (measured: 0.5 % at U0 = 1,
+        # 9 % at U0 = 3 where eps = 0.2 and the temperature is 12 % low; see docs/validation.md).
+        th_state = solve(ML["N"], G, ML["e"], U0)
+        assert s["x"] / th_state.x == pytest.approx(1.0, abs=0.5 * math.sqrt(th_state.epsilon) + 3 * s["x_err"] / th_state.x)
         cpp[U0] = (s["Cpp"], s["Cpp_err"])
     # The dense theory's lowering of Cpp in the dense bed (2.23 at U0 = 1 against 2.41 at U0 = 3)
     # is seen in the simulation, beyond its errors.
