@@ -7,11 +7,11 @@ are in docs/validation.md.
 How the tolerances are set. The theory is the leading term of an expansion in
 eps^(1/2) = U0 / T^(1/2) (the floor's velocity against the thermal speed): the first neglected
 terms are O(eps^(1/2)) relative. We allow half of that, SYST = eps^(1/2) / 2, for quantities
-that the theory predicts absolutely (T, the decay length, S, D), plus 3 standard errors
-of the measurement (block error or Flyvbjerg-Petersen error, whichever is larger).
-Quantities that are exact whatever the theory's accuracy (the energy balance, the barometric
-relation between decay length and measured temperature at leading order) get statistical
-tolerances only, or the same rule where the first-order temperature gradient enters.
+that the theory predicts absolutely (T, decay length, S, D, h, x, collision rates), plus 3 standard
+errors of the measurement (block error or Flyvbjerg-Petersen error, whichever is larger).
+Statements that are exact whatever the theory's accuracy get statistical tolerances only: the
+energy balance, the contact theorem of the elastic bed, the asymmetric sawtooth's source N g U0.
+"Dense theory better than dilute" is asserted with margins far outside the errors.
 """
 
 import math
@@ -19,10 +19,9 @@ import os
 
 import numpy as np
 import pytest
-
-from bed_helpers import bed_config, decay_length, run_bed
 from scipy.optimize import brentq
 
+from bed_helpers import bed_config, decay_length, run_bed
 from vibrobed.theory import admissible_range, scan, solve
 
 G = 1.0
