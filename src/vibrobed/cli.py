@@ -73,6 +73,8 @@ def _theory_config(path):
 @click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default=None,
               help="equation-of-state closure [paper]")
 @click.option("--model", type=click.Choice(["dense", "dilute"]), default=None, help="theory [dense]")
+@click.option("--source", type=click.Choice(["auto", "paper", "rising-floor"]), default=None,
+              help="energy source: paper S0, rising-floor S = N g U0 (asymmetric sawtooth), auto [auto]")
 @click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
@@ -102,7 +104,7 @@ def theory(config, as_json, **options):
     e_text = "-" if sol.e is None else f"{sol.e:g}"
     mu_text = "" if sol.mu is None else f", mu = {sol.mu:g}"
     table = Table(title=(f"{sol.model} theory, closure {sol.closure}: N = {sol.N:g}, g = {sol.g:g}, e = {e_text}, "
-                         f"U0 = {sol.U0:g} ({sol.drive}), sigma = {sol.sigma:g}{mu_text}"))
+                         f"U0 = {sol.U0:g} ({sol.drive}, source {sol.source}), sigma = {sol.sigma:g}{mu_text}"))
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("meaning")

@@ -113,7 +113,9 @@ def test_gravity_scales_out():
 def test_drives_only_change_the_mean_square_floor_velocity():
     a = solve(3.2, 1.0, 0.95, U0=1.0, drive="sine")
     b = solve(3.2, 1.0, 0.95, U2=0.5)
-    c = solve(3.2, 1.0, 0.95, U0=1.0, drive="asymmetric-sawtooth")
+    # with the paper's source the asymmetric sawtooth is the symmetric one (<U^2> = U0^2); its own
+    # exact source (the default, source="auto") is in test_theory_rising_floor.py
+    c = solve(3.2, 1.0, 0.95, U0=1.0, drive="asymmetric-sawtooth", source="paper")
     d = solve(3.2, 1.0, 0.95, U0=1.0)
     assert a.T0 == pytest.approx(b.T0, rel=1e-15) and c.T0 == d.T0
     assert a.epsilon == pytest.approx(1.0 / a.T0)  # epsilon = U0^2 / T0 with the sine's amplitude

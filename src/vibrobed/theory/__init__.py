@@ -6,7 +6,7 @@
 """
 
 from .closures import CLOSURES, NU_CLOSE_PACKING, NU_FLUID_LIMIT, Closure, get_closure
-from .params import DRIVES, MODELS, TheoryInputError
+from .params import DRIVES, MODELS, SOURCES, TheoryInputError
 from .mcnamara_luding import CENTRAL, MCNAMARA_LUDING_SETS, u0_grid
 from .rest import rest_height
 from .scan import family, scan
@@ -23,6 +23,7 @@ __all__ = [
     "MODELS",
     "NU_CLOSE_PACKING",
     "NU_FLUID_LIMIT",
+    "SOURCES",
     "Closure",
     "InfeasibleBedError",
     "TheoryInputError",

@@ -17,6 +17,15 @@ DRIVES: dict[str, float] = {
 }
 MODELS = ("dense", "dilute")
 
+#: Energy-source models.  "paper": S0 = 2 sqrt(2/pi) T0^(1/2) <U^2> g0(nu0) rho0 (Sunthar & Kumaran;
+#: the floor velocity seen at contact averages to zero).  "rising-floor": every contact happens
+#: while the floor rises at +U0 (the asymmetric sawtooth, which returns instantly), and the floor
+#: carries the weight on average, so S = N g U0 exactly.  "auto": rising-floor for the asymmetric
+#: sawtooth, paper otherwise.
+SOURCES = ("auto", "paper", "rising-floor")
+#: Drives for which the rising-floor source is exact.
+RISING_FLOOR_DRIVES = ("asymmetric-sawtooth",)
+
 
 class TheoryInputError(ValueError):
     """A parameter of the theory is outside its allowed range."""
@@ -127,6 +136,20 @@ def dissipation_inputs(e, mu):
     return e_arr, mu_arr
 
 
+def source_name(source: str, drive: str) -> str:
+    """The resolved source model ("paper" or "rising-floor") for a drive."""
+    choice("source", source, SOURCES)
+    choice("drive", drive, DRIVES)
+    if source == "auto":
+        return "rising-floor" if drive in RISING_FLOOR_DRIVES else "paper"
+    if source == "rising-floor" and drive not in RISING_FLOOR_DRIVES:
+        raise TheoryInputError(
+            f"source 'rising-floor' (S = N g U0) needs a floor that is only ever met while rising at +U0, i.e. drive in"
+            f" {list(RISING_FLOOR_DRIVES)}; got drive {drive!r} (use source 'paper' or 'auto')"
+        )
+    return source
+
+
 def closure_name(closure: str) -> str:
     return choice("closure", closure, CLOSURES)
 
@@ -142,5 +165,6 @@ def is_scalar(*arrays) -> bool:
 __all__ = [
     "DRIVES",
     "MODELS",
+    "SOURCES",
     "TheoryInputError",
 ]

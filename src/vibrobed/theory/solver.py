@@ -10,6 +10,12 @@ Dilute model: Kumaran's (1998) low-density theory in closed form,
 rho = (N g/T0) exp(-g z/T0), T0 = (4 sqrt2/pi) <U^2> / (N sigma (1-e^2))
 (with drag: T0^{3/2} = sqrt(2/pi) <U^2> g / mu).
 
+Source models (`source`): "paper" is the paper's S0 = 2 sqrt(2/pi) T0^{1/2} <U^2> g0 rho0;
+"rising-floor" (the asymmetric sawtooth: every contact meets the floor rising at +U0, and the floor
+carries the weight on average) is S = N g U0 exactly.  Then N g U0 = D0 is again one monotone
+equation in nu0 (wall.py); dilute: T0 = (2 U0 / (sqrt(pi) sigma (1-e^2) N))^2; with drag
+T0 = g U0 / (2 mu) is explicit.  "auto" picks rising-floor for the asymmetric sawtooth.
+
 `evaluate` is the vectorised core (arrays broadcast; used by scan); `solve` wraps one state in a
 frozen TheorySolution.
 """
@@ -50,12 +56,14 @@ def _number_density(nu, sigma):
     return 4.0 * nu / (math.pi * sigma**2)
 
 
-def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", mu=None):
+def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", mu=None,
+                     source="auto"):
     """The coldest state the dense theory admits for these parameters (vectorised).
 
     Returns a dict with nu_limit (largest wall area fraction on the physical branch: see
     wall.limit), T0_min = pi sigma^2 N g / (4 nu_limit Z(nu_limit)), and the smallest U2 = <U^2> and
-    U0 of the drive that reach it.  For the `ideal` closure everything is unbounded (0).
+    U0 of the drive that reach it (with the `source` model).  For the `ideal` closure everything is
+    unbounded (0).
     """
     c = get_closure(P.closure_name(closure))
     N = P.positive("N", N, "disks per unit width")
@@ -63,7 +71,7 @@ def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", clo
     sigma = float(P.positive("sigma", sigma, "disk diameter"))
     e, mu = P.dissipation_inputs(e, mu)
     factor = P.DRIVES[P.choice("drive", drive, P.DRIVES)]
-    mech = wall.DRAG if mu is not None else wall.COLLISIONAL
+    mech = wall.mechanism(mu is not None, P.source_name(source, drive))
     nu_lim = wall.limit(c.name, mech)[0]
     if not math.isfinite(nu_lim):
         shape = np.broadcast(N, g).shape
@@ -71,15 +79,21 @@ def admissible_range(N, g, e=None, *, sigma=1.0, drive="symmetric-sawtooth", clo
         return {"nu_limit": math.inf, "T0_min": zero, "U2_min": zero, "U0_min": zero}
     K_lim = math.exp(wall.limit_value(c, mech))
     T0_min = math.pi * sigma**2 * N * g / (4.0 * float(c.f(nu_lim)))
-    # K is proportional to 1/U2: K(U2) = K(1)/U2 < K_lim  <=>  U2 > K(1)/K_lim
-    U2_min = wall.balance_rhs(mech, N, g, sigma, 1.0, e=e, mu=mu) / K_lim
-    out = {"T0_min": T0_min, "U2_min": U2_min, "U0_min": np.sqrt(U2_min / factor)}
+    if mech in (wall.RISING_FLOOR, wall.PRESSURE):
+        # K is proportional to 1/U0: K(U0) = K(1)/U0 < K_lim  <=>  U0 > K(1)/K_lim
+        U0_min = wall.balance_rhs(mech, N, g, sigma, None, e=e, mu=mu, U0=1.0) / K_lim
+        U2_min = factor * U0_min**2
+    else:
+        # K is proportional to 1/U2: K(U2) = K(1)/U2 < K_lim  <=>  U2 > K(1)/K_lim
+        U2_min = wall.balance_rhs(mech, N, g, sigma, 1.0, e=e, mu=mu) / K_lim
+        U0_min = np.sqrt(U2_min / factor)
+    out = {"T0_min": T0_min, "U2_min": U2_min, "U0_min": U0_min}
     out = {k: (float(v) if np.ndim(v) == 0 else v) for k, v in out.items()}
     return {"nu_limit": nu_lim, **out}
 
 
 def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", model="dense",
-             mu=None, U2=None, order: int = quadrature.DEFAULT_ORDER, errors: str = "raise") -> dict:
+             mu=None, U2=None, source="auto", order: int = quadrature.DEFAULT_ORDER, errors: str = "raise") -> dict:
     """Vectorised core of solve(): arrays N, g, e, U0/U2, mu broadcast; returns a dict of arrays.
 
     errors="raise" raises InfeasibleBedError if any state is too cold for the closure;
@@ -93,9 +107,10 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
     sigma = float(P.positive("sigma", sigma, "disk diameter"))
     e, mu = P.dissipation_inputs(e, mu)
     U0, U2 = P.mean_square_floor_velocity(U0, U2, drive)
+    rising = P.source_name(source, drive) == "rising-floor"
     if errors not in ("raise", "coerce"):
         raise P.TheoryInputError(f"errors must be 'raise' or 'coerce', got {errors!r}")
-    mech = wall.DRAG if mu is not None else wall.COLLISIONAL
+    mech = wall.mechanism(mu is not None, "rising-floor" if rising else "paper")
     shape = np.broadcast(N, g, U2, *(a for a in (e, mu) if a is not None)).shape
     if shape == ():  # one state: Python floats make the scalar arithmetic below ~10x cheaper
         N, g, U0, U2 = float(N), float(g), float(U0), float(U2)
@@ -103,7 +118,11 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         mu = None if mu is None else float(mu)
 
     if model == "dilute":
-        if mu is None:
+        if rising and mu is None:  # N g U0 = (sqrt(pi)/2) sigma (1-e^2) N^2 g T0^(1/2)
+            T0 = (2.0 * U0 / (SQRTPI * sigma * (1.0 - e**2) * N)) ** 2
+        elif rising:  # N g U0 = 2 mu N T0
+            T0 = g * U0 / (2.0 * mu)
+        elif mu is None:
             T0 = 4.0 * SQRT2 * U2 / (math.pi * N * sigma * (1.0 - e**2))
         else:
             T0 = (math.sqrt(2.0 / math.pi) * U2 * g / mu) ** (2.0 / 3.0)
@@ -116,13 +135,13 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         R0 = np.zeros(shape)
         feasible = np.ones(shape, bool)
     else:
-        K = wall.balance_rhs(mech, N, g, sigma, U2, e=e, mu=mu)
+        K = wall.balance_rhs(mech, N, g, sigma, U2, e=e, mu=mu, U0=U0)
         nu0 = wall.wall_area_fraction(c, mech, np.broadcast_to(K, shape), order=order)
         if shape == ():
             nu0 = float(nu0)
         feasible = np.isfinite(nu0)
         if errors == "raise" and not feasible.all():
-            _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible)
+            _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible, source)
         wall_state = c.state(nu0)
         f0 = wall_state.f
         T0 = math.pi * sigma**2 * N * g / (4.0 * f0)  # p(0) = N g
@@ -136,7 +155,10 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
         h = L * Ih / f0
         R0 = IR + wall_state.Z - 1.0  # nu -> nu0 exp(R0 - z/L) far up (profile.py)
 
-    S = 2.0 * math.sqrt(2.0 / math.pi) * np.sqrt(T0) * U2 * g0w * rho0
+    if rising:  # impulse rate N g per unit width, each delivered at floor velocity +U0
+        S = N * g * U0 + 0.0 * T0  # (NaN where infeasible)
+    else:
+        S = 2.0 * math.sqrt(2.0 / math.pi) * np.sqrt(T0) * U2 * g0w * rho0
     D = D_coll if mu is None else 2.0 * mu * N * T0
     if e is None:
         Cpp = np.full(shape, np.nan)
@@ -158,8 +180,8 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
     }
 
 
-def _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible):
-    lim = admissible_range(N, g, e, sigma=sigma, drive=drive, closure=c.name, mu=mu)
+def _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible, source):
+    lim = admissible_range(N, g, e, sigma=sigma, drive=drive, closure=c.name, mu=mu, source=source)
     bad = np.flatnonzero(~np.broadcast_to(feasible, feasible.shape).ravel())[0]
     pick = lambda a: float(np.broadcast_to(a, feasible.shape).ravel()[bad])  # noqa: E731
     T0_min, U0_min, U2_min = pick(lim["T0_min"]), pick(lim["U0_min"]), pick(lim["U2_min"])
@@ -176,7 +198,7 @@ def _raise_infeasible(c, mech, N, g, sigma, e, mu, U0, U2, drive, feasible):
     raise InfeasibleBedError(
         f"bed too cold/heavy for closure {c.name!r}{where}: the wall area fraction nu0 would have to exceed "
         f"{nu_lim:.4f} ({what}). The coldest admissible state has T0 = {T0_min:.6g}, reached with "
-        f"U0 = {U0_min:.6g} ({drive}; <U^2> = {U2_min:.6g}); got U0 = {pick(U0):.6g}. "
+        f"U0 = {U0_min:.6g} ({drive}, source {P.source_name(source, drive)!r}; <U^2> = {U2_min:.6g}); got U0 = {pick(U0):.6g}. "
         f"Increase U0, or reduce N or g.",
         T0_min,
         U0_min,
@@ -210,6 +232,7 @@ def diagnostics(state: dict, closure: str, model: str) -> list[list[str]]:
 class TheorySolution:
     """The leading-order steady state of one bed.  Heights are z (above the floor's contact plane).
 
+    source: the energy-source model used ("paper" or "rising-floor", see solver's docstring).
     T0: temperature per velocity component; epsilon = U0^2/T0; nu0, rho0: area fraction and number
     density at z = 0; h: centre of mass; h0: centre of mass at rest; x = 2(h-h0)/sigma; S, D: energy
     input and dissipation per unit width (D = D_collisional, or 2 mu N T0 with drag);
@@ -241,6 +264,7 @@ class TheorySolution:
     decay_length: float
     tail_offset: float
     warnings: tuple[str, ...] = field(default=())
+    source: str = "paper"
 
     # --- the profile ---------------------------------------------------------------------------
     @property
@@ -282,18 +306,20 @@ class TheorySolution:
 
 
 def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", model="dense",
-          mu=None, U2=None) -> TheorySolution:
+          mu=None, U2=None, source="auto") -> TheorySolution:
     """Solve the leading-order theory for one bed (see the module docstring and docs/theory.md).
 
     Give the dissipation as e (pair restitution, in (0, 1]) and/or mu (linear drag, selects the
     viscous dissipation D = 2 mu N T0), and the drive as U0 (velocity amplitude of `drive`) or U2
-    (= <U^2>).  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
+    (= <U^2>).  `source` selects the energy input: "paper" (the paper's S0 for every drive),
+    "rising-floor" (S = N g U0, exact for the asymmetric sawtooth) or "auto" (rising-floor for the
+    asymmetric sawtooth, paper otherwise).  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
     cold/heavy for the closure (the message names the coldest admissible T0 and U0).
     """
     for name, val in (("N", N), ("g", g), ("e", e), ("U0", U0), ("U2", U2), ("mu", mu), ("sigma", sigma)):
         if val is not None and np.ndim(val) != 0:
             raise P.TheoryInputError(f"{name} must be a scalar for solve(); use scan() for arrays")
-    st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2)
+    st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2, source=source)
     s = {k: float(v) for k, v in st.items() if k != "feasible"}
     warns = tuple(diagnostics(st, closure, model)[0])
     return TheorySolution(
@@ -302,5 +328,5 @@ def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closu
         mu=None if math.isnan(s["mu"]) else s["mu"],
         T0=s["T0"], epsilon=s["epsilon"], nu0=s["nu0"], rho0=s["rho0"], h=s["h"], h0=s["h0"], x=s["x"],
         S=s["S"], D=s["D"], Cpp=s["Cpp"], D_collisional=s["D_collisional"], decay_length=s["decay_length"],
-        tail_offset=s["tail_offset"], warnings=warns,
+        tail_offset=s["tail_offset"], warnings=warns, source=P.source_name(source, drive),
     )

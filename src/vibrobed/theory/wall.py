@@ -8,11 +8,16 @@ collisional dissipation, S0 = D0:
     Phi(nu0) = g0(nu0) nu0 f(nu0)^2 / I_D(nu0) = pi^2 sigma^3 N^2 g (1-e^2) / (8 sqrt2 <U^2>),
     with f = nu Z and I_D(nu0) = int_0^nu0 g0(s) s f'(s) ds   (the dissipation integral over nu);
 viscous drag, S0 = 2 mu N T0:
-    Psi(nu0) = g0(nu0) nu0 sqrt(f(nu0)) = pi mu N sigma^2 sqrt(pi sigma^2 N g / 4) / (4 sqrt(2/pi) <U^2>).
+    Psi(nu0) = g0(nu0) nu0 sqrt(f(nu0)) = pi mu N sigma^2 sqrt(pi sigma^2 N g / 4) / (4 sqrt(2/pi) <U^2>);
+rising floor (asymmetric sawtooth: every contact sees the floor rising at +U0, so the source is the
+weight times U0, S = N g U0), collisional dissipation, N g U0 = D0:
+    Chi(nu0) = f(nu0)^(5/2) / I_D(nu0) = pi (1-e^2) sigma^2 N^(3/2) g^(1/2) / (2 U0);
+rising floor with drag, N g U0 = 2 mu N T0: T0 = g U0 / (2 mu) is explicit and (1) alone fixes nu0:
+    f(nu0) = pi mu N sigma^2 / (2 U0)                                   (mechanism `pressure`).
 
-Both left sides depend on the closure only and increase monotonically from 0 (Phi ~ 2 nu0,
-Psi ~ nu0^1.5 in the dilute limit) up to the closure's limiting density; a right side beyond that
-value means the bed is too cold/heavy for the closure.  The root is found by a vectorised
+All left sides depend on the closure only and increase monotonically from 0 (Phi ~ 2 nu0,
+Psi ~ nu0^1.5, Chi ~ 2 nu0^0.5, f ~ nu0 in the dilute limit) up to the closure's limiting density;
+a right side beyond that value means the bed is too cold/heavy for the closure.  The root is found by a vectorised
 Newton iteration in ln nu0 with analytic derivatives, started from a cached table of the left side
 and safeguarded by the table's bracket (bisection if a step leaves it).
 """
@@ -27,8 +32,23 @@ import numpy as np
 from . import quadrature
 from .closures import Closure, bisect_sign_change, get_closure
 
-COLLISIONAL = "collisional"
-DRAG = "drag"
+COLLISIONAL = "collisional"  # paper source S0, collisional dissipation D0
+DRAG = "drag"  # paper source S0, drag 2 mu N T0
+RISING_FLOOR = "rising-floor"  # source N g U0, collisional dissipation D0
+PRESSURE = "pressure"  # source N g U0, drag: T0 explicit, nu0 from the wall pressure (1) alone
+
+#: Balances containing the factor f' = d(nu Z)/dnu: they peak exactly where nu Z does (a fold at nu_max).
+FOLDS_AT_NU_MAX = frozenset({RISING_FLOOR, PRESSURE})
+
+#: Exponent of the balance in the dilute limit (balance ~ nu0^slope), for extrapolating the table.
+DILUTE_SLOPE = {COLLISIONAL: 1.0, DRAG: 1.5, RISING_FLOOR: 0.5, PRESSURE: 1.0}
+
+
+def mechanism(drag: bool, source: str) -> str:
+    """The balance for a dissipation (drag or pair collisions) and a source ("paper" or "rising-floor")."""
+    if source == "rising-floor":
+        return PRESSURE if drag else RISING_FLOOR
+    return DRAG if drag else COLLISIONAL
 
 
 def bed_integrals(closure: Closure, nu0, order: int = quadrature.DEFAULT_ORDER):
@@ -68,6 +88,13 @@ def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DE
     elif mechanism == DRAG:
         val = np.log(st.g0 * nu * np.sqrt(st.f))
         dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
+    elif mechanism == RISING_FLOOR:
+        ID = dissipation_integral(closure, nu, order)
+        val = 2.5 * np.log(st.f) - np.log(ID)
+        dval = nu * st.df * (2.5 / st.f - st.g0 * nu / ID)
+    elif mechanism == PRESSURE:
+        val = np.log(st.f)
+        dval = nu * st.df / st.f
     else:  # pragma: no cover - internal
         raise ValueError(mechanism)
     return val, dval
@@ -79,16 +106,28 @@ def _log_balance_scalar(closure: Closure, mechanism: str, nu: float, order: int)
         ID = float(dissipation_integral(closure, nu, order))
         val = math.log(st.g0 * nu * st.f * st.f / ID)
         dval = nu * (st.dg0 / st.g0 + 2.0 * st.df / st.f - st.g0 * nu * st.df / ID) + 1.0
-    else:
+    elif mechanism == DRAG:
         val = math.log(st.g0 * nu * math.sqrt(st.f))
         dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
+    elif mechanism == RISING_FLOOR:
+        ID = float(dissipation_integral(closure, nu, order))
+        val = 2.5 * math.log(st.f) - math.log(ID)
+        dval = nu * st.df * (2.5 / st.f - st.g0 * nu / ID)
+    else:
+        val = math.log(st.f)
+        dval = nu * st.df / st.f
     return val, dval
 
 
-def balance_rhs(mechanism: str, N, g, sigma, U2, e=None, mu=None):
-    """The right-hand side K (Phi = K or Psi = K), vectorised."""
+def balance_rhs(mechanism: str, N, g, sigma, U2, e=None, mu=None, U0=None):
+    """The right-hand side K (Phi, Psi, Chi or f = K), vectorised.  The paper's source enters
+    through U2 = <U^2>, the rising floor's through U0."""
     if mechanism == COLLISIONAL:
         return math.pi**2 * sigma**3 * N**2 * g * (1.0 - e**2) / (8.0 * math.sqrt(2.0) * U2)
+    if mechanism == RISING_FLOOR:
+        return math.pi * (1.0 - e**2) * sigma**2 * N**1.5 * np.sqrt(g) / (2.0 * U0)
+    if mechanism == PRESSURE:
+        return math.pi * mu * N * sigma**2 / (2.0 * U0)
     return math.pi * mu * N * sigma**2 * np.sqrt(math.pi * sigma**2 * N * g / 4.0) / (4.0 * math.sqrt(2.0 / math.pi) * U2)
 
 
@@ -120,7 +159,7 @@ def _table(closure_name: str, mechanism: str):
     """The balance tabulated up to its limit (monotone; checked), for starting the Newton iteration.
 
     Returns y = ln nu, v = ln balance, dv = dv/dy, the limit nu_top, v_top, and, when the limit is a
-    fold (the balance peaks), the fold variable S = sqrt(v_top - v) with dy/dS: y is smooth in S
+    fold (the balance peaks, or it contains f' and nu Z peaks), the fold variable S = sqrt(v_top - v) with dy/dS: y is smooth in S
     through the fold, where it has a square-root singularity in v.
     """
     c = get_closure(closure_name)
@@ -133,7 +172,7 @@ def _table(closure_name: str, mechanism: str):
         raise RuntimeError(f"balance of closure {closure_name!r} ({mechanism}) is not monotone; solver assumption broken")
     y = np.log(nu)
     fold = None
-    if reason == "balance peaks":
+    if reason == "balance peaks" or (reason == "nu Z(nu) peaks" and mechanism in FOLDS_AT_NU_MAX):
         v_top = float(val[-1])
         S = np.sqrt(np.maximum(v_top - val, 0.0))
         S[-1] = 0.0
@@ -177,7 +216,7 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         return _wall_area_fraction_scalar(closure, mechanism, float(K), order, tol, maxiter)
     lnK = np.log(np.asarray(K, dtype=float))
     lnnu, val, dval, top, val_top, fold = _table(closure.name, mechanism)
-    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5  # dilute-limit exponent: Phi ~ 2 nu, Psi ~ nu^1.5
+    slope0 = DILUTE_SLOPE[mechanism]
     bounded = math.isfinite(closure.nu_limit)
     feasible = lnK <= val_top if bounded else np.ones(lnK.shape, bool)
 
@@ -194,7 +233,7 @@ def wall_area_fraction(closure: Closure, mechanism: str, K, *, order: int = quad
         lo = np.where(below, y_dilute - 1.0, lo)
         hi = np.where(below, lnnu[0], hi)
     above = lnK >= val[-1]
-    if above.any() and not bounded:  # the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5 exactly
+    if above.any() and not bounded:  # the unbounded ideal closure: Phi = 2 nu, Psi = nu^1.5, Chi = 2 nu^0.5, f = nu exactly
         y_id = lnnu[-1] + (lnK - val[-1]) / slope0
         y = np.where(above, y_id, y)
         lo = np.where(above, lnnu[-1], lo)
@@ -241,7 +280,7 @@ def _wall_area_fraction_scalar(closure: Closure, mechanism: str, K: float, order
     bounded = math.isfinite(closure.nu_limit)
     if bounded and lnK > val_top:
         return math.nan
-    slope0 = 1.0 if mechanism == COLLISIONAL else 1.5
+    slope0 = DILUTE_SLOPE[mechanism]
     if lnK < val[0]:
         y = float(lnnu[0] + (lnK - val[0]) / slope0)
         lo, hi = y - 1.0, float(lnnu[0])
