@@ -52,6 +52,21 @@ def test_theory_reads_a_simulation_config(tmp_path):
     assert data["N"] == pytest.approx(3.2) and data["T0"] == pytest.approx(solve(3.2, 1, 0.95, 1.0, drive="sine").T0)
 
 
+def test_theory_asymmetric_drive_uses_the_rising_floor_source_and_paper_stays_selectable(tmp_path):
+    base = ["theory", "--N", "3.2", "--g", "1", "--e", "0.95", "--U0", "1", "--drive", "asymmetric-sawtooth", "--json"]
+    auto = json.loads(run(*base).output)
+    assert auto["source"] == "rising-floor" and auto["S"] == pytest.approx(3.2, rel=1e-15)
+    assert auto["T0"] == pytest.approx(solve(3.2, 1.0, 0.95, 1.0, drive="asymmetric-sawtooth").T0, rel=1e-15)
+    paper = json.loads(run(*base, "--source", "paper").output)
+    assert paper["source"] == "paper" and paper["T0"] == pytest.approx(solve(3.2, 1.0, 0.95, 1.0).T0, rel=1e-15)
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('[system]\nkind = "bed"\nn_disks = 320\nwidth = 100.0\n[physics]\ng = 1.0\ne = 0.95\n'
+                   '[drive]\nwaveform = "asymmetric-sawtooth"\nU0 = 1.0\n')
+    assert json.loads(run("theory", "--config", str(cfg), "--json").output)["T0"] == pytest.approx(auto["T0"], rel=1e-15)
+    bad = CliRunner().invoke(main, [*base[:-3], "--drive", "sine", "--source", "rising-floor"])
+    assert bad.exit_code != 0 and "source 'rising-floor'" in bad.output
+
+
 @pytest.mark.parametrize(
     "args,message",
     [

@@ -378,12 +378,15 @@ def test_asymmetric_sawtooth_temperature_from_the_exact_source(asymmetric):
     assert s["Cpp"] / cpp_th == pytest.approx(1.0, abs=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "theory: drive='asymmetric-sawtooth' uses S0 = 2 sqrt(2/pi) T0^(1/2) <U^2> g0 rho0 with "
-    "<U^2> = U0^2, as for the symmetric sawtooth. That source assumes the floor velocity at contact "
-    "averages to zero; with an instant return every contact sees +U0 and the exact source is "
-    "N g U0 (larger by ~ eps^(-1/2)). The simulated T is 2.6-2.7 x the theory's T0 (14.7-14.9 vs 5.58)."))
 def test_asymmetric_sawtooth_temperature_matches_the_theory_drive_model(asymmetric):
+    # The theory's own model of this drive (source="auto" -> "rising-floor": S = N g U0 balanced
+    # against D0(T0)) is a direct prediction: SYST + 3 errors, as for the other drives.
     s = asymmetric.summary
     th = solve(ML["N"], G, ML["e"], 1.0, drive="asymmetric-sawtooth")
+    paper = solve(ML["N"], G, ML["e"], 1.0, drive="asymmetric-sawtooth", source="paper")
+    print(f"T = {s['T']:.3f} +- {stat_err(s, 'T'):.3f} vs theory T0 = {th.T0:.3f} (source {th.source}); "
+          f"paper's source: {paper.T0:.3f}")
+    assert th.source == "rising-floor" and th.S == pytest.approx(ML["N"] * G * 1.0, rel=1e-15)
     assert s["T"] / th.T0 == pytest.approx(1.0, abs=0.5 * math.sqrt(th.epsilon) + 3 * stat_err(s, "T") / th.T0)
+    # The paper's symmetric source is ruled out by the simulation, far outside the errors.
+    assert s["T"] / paper.T0 > 2.0

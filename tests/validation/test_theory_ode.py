@@ -22,6 +22,11 @@ CASES = [
     dict(N=3.0, g=1.0, e=0.9055, U0=1.0, closure="verlet-levesque"),
     dict(N=16.0, g=1.0, e=0.95, U0=1.5, closure="henderson"),
     dict(N=20.0, g=20.0, e=0.9, U0=5.0, mu=0.1),
+    # the asymmetric sawtooth's source N g U0 (source="auto" -> "rising-floor")
+    dict(N=3.2, g=1.0, e=0.95, U0=1.0, drive="asymmetric-sawtooth"),
+    dict(N=3.2, g=1.0, e=0.95, U0=0.0677, drive="asymmetric-sawtooth"),  # nu0 = 0.823, near the nu Z peak 0.826
+    dict(N=16.0, g=1.0, e=0.95, U0=1.5, closure="henderson", drive="asymmetric-sawtooth"),
+    dict(N=20.0, g=20.0, e=0.9, U0=5.0, mu=0.1, drive="asymmetric-sawtooth"),
 ]
 
 
