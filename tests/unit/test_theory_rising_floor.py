@@ -180,3 +180,15 @@ def test_bad_source_names_the_parameter(kwargs, match):
         solve(3.2, 1.0, 0.95, 1.0, **kwargs)
     with pytest.raises(TheoryInputError, match=match):
         scan(3.2, 1.0, 0.95, U0=[1.0, 2.0], **kwargs)
+
+
+@pytest.mark.parametrize("U0", [0.08, 0.5, 1.0, 5.0])
+def test_states_are_those_of_the_paper_source_at_the_same_temperature(U0):
+    # The source only changes which T0 a given U0 reaches: the state (profile, x, Cpp) is a function
+    # of T0 alone, so Cpp(x) is the same curve for both sources (the paper's Sec. 5 statement).
+    a = solve(3.2, 1.0, 0.95, U0, drive=ASYM)
+    g0 = float(get_closure("paper").g0(a.nu0))
+    U2 = a.D / (2 * math.sqrt(2 / math.pi) * math.sqrt(a.T0) * g0 * a.rho0)  # S0(T0) = D0(T0)
+    b = solve(3.2, 1.0, 0.95, U2=U2)
+    for k in ("T0", "nu0", "h", "x", "D", "Cpp"):
+        assert getattr(b, k) == pytest.approx(getattr(a, k), rel=1e-11), k
