@@ -50,7 +50,6 @@ void Engine::validate_and_build(const std::vector<double>& x, const std::vector<
   n_ = static_cast<std::int32_t>(n);
   disks_.resize(n);
   plans_.assign(n, Plan{});
-  last_collision_.assign(n, -kNever);
   id_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::int32_t>(i);
   r_max_ = 0.0;
@@ -198,17 +197,17 @@ void Engine::sort_by_cell() {
   }
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   std::vector<Disk, HugeAlloc<Disk>> disks(n_);
-  std::vector<double, HugeAlloc<double>> last(n_);
+  std::vector<Plan, HugeAlloc<Plan>> plans(n_);
   std::vector<std::int32_t> ids(n_);
   for (std::int32_t id = 0; id < n_; ++id) {
     const std::int32_t k = slot_of_id[id];
     const std::int32_t dst = start[cell_of[k]]++;
     disks[dst] = disks_[k];
-    last[dst] = last_collision_[k];
+    plans[dst].last_collision = plans_[k].last_collision;  // the rest is re-predicted
     ids[dst] = id;
   }
   disks_.swap(disks);
-  last_collision_.swap(last);
+  plans_.swap(plans);
   id_.swap(ids);
 }
 
@@ -411,7 +410,7 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
   const double dvx = b.vx - a.vx, dvy = b.vy - a.vy;
   const double bdot = dx * dvx + dy * dvy;
   if (bdot < 0.0) {  // approaching: collide (a separating pair after round-off is left alone)
-    const bool elastic = (now_ - last_collision_[i] < cfg_.tc) || (now_ - last_collision_[j] < cfg_.tc);
+    const bool elastic = (now_ - plans_[i].last_collision < cfg_.tc) || (now_ - plans_[j].last_collision < cfg_.tc);
     const double e = elastic ? 1.0 : cfg_.e;
     const double r2 = dx * dx + dy * dy;
     // Equal masses m = 1: each disk gets (1+e)/2 of the normal relative velocity.
@@ -427,8 +426,8 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
       acc_.energy_lost_pairs += loss;
       kinetic_ -= loss;
     }
-    last_collision_[i] = now_;
-    last_collision_[j] = now_;
+    plans_[i].last_collision = now_;
+    plans_[j].last_collision = now_;
     ++a.count;
     ++b.count;
     ++counters_.pair;
@@ -464,7 +463,7 @@ void Engine::do_floor(std::int32_t i) {
   const double vw = cfg_.floor.velocity(now_);
   const double u = d.vy - vw;  // approach speed relative to the floor (< 0: approaching)
   if (u < 0.0) {
-    const double ew = (now_ - last_collision_[i] < cfg_.tc) ? 1.0 : cfg_.e_wall;
+    const double ew = (now_ - plans_[i].last_collision < cfg_.tc) ? 1.0 : cfg_.e_wall;
     const double vy_new = (1.0 + ew) * vw - ew * d.vy;
     acc_.energy_in_floor += (vy_new - d.vy) * vw;
     acc_.energy_lost_floor += 0.5 * (1.0 - ew * ew) * u * u;
@@ -473,7 +472,7 @@ void Engine::do_floor(std::int32_t i) {
     // The contact lands on the floor surface: remove round-off below it.
     const double contact = cfg_.floor.height(now_) + d.r;
     if (d.y < contact) d.y = contact;
-    last_collision_[i] = now_;
+    plans_[i].last_collision = now_;
     ++d.count;
     ++counters_.floor;
   } else {
@@ -619,7 +618,7 @@ EngineState Engine::get_state() const {
     if (d.t != now_) throw std::logic_error("get_state: engine not synchronised");
     const std::int32_t i = id_[k];
     s.x[i] = d.x; s.y[i] = d.y; s.vx[i] = d.vx; s.vy[i] = d.vy; s.count[i] = d.count;
-    s.last_collision[i] = last_collision_[k];
+    s.last_collision[i] = plans_[k].last_collision;
   }
   s.counters = counters_;
   s.acc = acc_;
@@ -641,8 +640,11 @@ void Engine::set_state(const EngineState& s) {
   now_ = s.time;
   // A saved state may hold pairs at contact and disks on the floor up to round-off.
   validate_and_build(s.x, s.y, s.vx, s.vy, r, 1e-9);
-  for (std::size_t i = 0; i < n; ++i) disks_[i].count = s.count[i];
-  last_collision_.assign(s.last_collision.begin(), s.last_collision.end());
+  // validate_and_build already re-sorted the storage: map the per-disk values by id.
+  for (std::size_t k = 0; k < n; ++k) {
+    disks_[k].count = s.count[id_[k]];
+    plans_[k].last_collision = s.last_collision[id_[k]];
+  }
   counters_ = c;
   acc_ = a;
   synchronize();
@@ -700,7 +702,7 @@ double Engine::floor_height() const {
 }
 std::size_t Engine::bytes() const {
   return disks_.capacity() * sizeof(Disk) + plans_.capacity() * sizeof(Plan) +
-         last_collision_.capacity() * sizeof(double) + id_.capacity() * sizeof(std::int32_t) +
+         id_.capacity() * sizeof(std::int32_t) +
          head_.capacity() * sizeof(std::int32_t) + queue_.bytes();
 }
 

@@ -114,13 +114,17 @@ def test_initial_state_has_zero_momentum_exact_temperature_and_target_density():
     assert sim.width == pytest.approx(L)
 
 
-def test_restart_from_state_is_bit_for_bit():
-    ref = box(n=500, phi=0.4, e=0.9, tc=1e-4)
+@pytest.mark.parametrize("tc", [1e-4, 0.05])  # 0.05: the TC model acts often, so its clocks matter
+def test_restart_from_state_is_bit_for_bit(tc):
+    ref = box(n=500, phi=0.4, e=0.7, tc=tc)
     ref.run(until=4.0)
     state = ref.get_state()
     ref.run(until=9.0)
-    resumed = box(n=500, phi=0.4, e=0.9, tc=1e-4)
+    resumed = box(n=500, phi=0.4, e=0.7, tc=tc)
     resumed.set_state(state)
+    again = resumed.get_state()
+    for key in ("x", "y", "vx", "vy", "last_collision", "count"):
+        assert np.array_equal(again[key], state[key]), key
     resumed.run(until=9.0)
     assert np.array_equal(ref.positions(), resumed.positions())
     assert np.array_equal(ref.velocities(), resumed.velocities())

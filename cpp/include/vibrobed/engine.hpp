@@ -121,6 +121,7 @@ class Engine {
  private:
   struct Plan {
     double t_pair = kNever, t_cross = kNever, t_wall = kNever;
+    double last_collision = -kNever;  // TC model: time of this disk's previous collision
     std::int32_t partner = -1;
     std::uint32_t partner_count = 0;
     std::uint8_t cross_dir = 0;  // 0:+x 1:-x 2:+y 3:-y
@@ -174,7 +175,6 @@ class Engine {
   double now_ = 0.0;
   std::vector<Disk, HugeAlloc<Disk>> disks_;
   std::vector<Plan, HugeAlloc<Plan>> plans_;
-  std::vector<double, HugeAlloc<double>> last_collision_;
   std::vector<std::int32_t> id_;  // original id of the disk stored at each slot
 #ifdef VIBROBED_BINARY_HEAP
   EventQueue queue_;
