@@ -1,7 +1,7 @@
 #pragma once
 // Allocator for the engine's big per-disk arrays: large blocks are 2 MiB aligned and advised as
 // transparent huge pages, which removes most TLB misses of the random accesses of an event loop
-// over millions of disks. Small blocks use plain malloc.
+// over millions of disks. Small blocks are 64-byte (cache line) aligned.
 #include <cstddef>
 #include <cstdlib>
 #include <new>
@@ -28,8 +28,8 @@ struct HugeAlloc {
       madvise(p, rounded, MADV_HUGEPAGE);
 #endif
     } else {
-      p = std::malloc(bytes ? bytes : 1);
-      if (!p) throw std::bad_alloc();
+      // Cache-line aligned, so a 64-byte disk record never straddles two lines.
+      if (posix_memalign(&p, 64, bytes ? bytes : 64) != 0) throw std::bad_alloc();
     }
     return static_cast<T*>(p);
   }
