@@ -138,7 +138,12 @@ def disk_cases(draw, kind):
     U0 = 10 ** draw(st.floats(-1, 1))
     g = draw(st.sampled_from([1.0, 9.81, 0.2]))
     f = floor_of(kind, U0, A)
-    t0 = draw(st.floats(0, 200)) * f.period() + draw(st.sampled_from([0.0, 1e3]))
+    if kind != "sine" and draw(st.booleans()):  # exactly at a kink (top, bottom or drop)
+        seg = 2 * A / U0
+        t0 = draw(st.integers(0, 400)) * seg - A / U0
+    else:
+        t0 = draw(st.floats(0, 200)) * f.period()
+    t0 += draw(st.sampled_from([0.0, 1e3]))
     hw, vw = f.height(t0), f.velocity(t0)
     mode = draw(st.sampled_from(["above", "band", "contact", "leaving", "high"]))
     if mode == "above":
@@ -293,3 +298,71 @@ def test_sine_long_window_many_periods():
     f = floor_of("sine", 1.0, 1e-3)  # period 6.3e-3
     t = check_prediction(f, 123.456, RADIUS + 1e-4, 8.0, 1.0)  # flight of ~16 = 2500 periods
     assert t > 123.456 + 15.9
+
+
+@pytest.mark.parametrize("kind", MOVING)
+@pytest.mark.parametrize("dv", [-2e-16, 0.0, 2e-16, 1e-12])
+def test_disk_riding_on_the_floor(kind, dv):
+    """At the surface and moving with the floor (within round-off): gravity presses it in, so it
+    collides at once; on the sine where the floor decelerates faster than g it lifts off instead."""
+    f = floor_of(kind, 1.0, 0.1)
+    for t0 in np.linspace(0.0, 2 * f.period(), 41):
+        hw, vw = f.height(t0), f.velocity(t0)
+        t = check_prediction(f, t0, RADIUS + hw, vw + dv, 1.0)
+        pressed = -1.0 - f.acceleration(t0) < 0  # gap'' = -g - y_w''
+        t_next = math.nextafter(t0, math.inf)
+        if pressed and f.velocity(t_next) == vw and abs(f.height(t_next) - hw) < 1e-9:  # no kink/drop now
+            # Falling through a round-off gap delta (or the sine skin) takes sqrt(2 delta / g).
+            assert t - t0 <= 1e-6
+
+
+@pytest.mark.parametrize("kind", ["static"] + MOVING)
+def test_without_gravity_the_contact_is_the_straight_line_crossing(kind):
+    f = floor_of(kind, 1.0, 0.05) if kind != "static" else floor_of("static", 0.0, 0.0)
+    # A disk at rest just above the floor's top is reached when the floor gets there; a disk
+    # moving down at constant speed from far above meets a static floor at c0 / |vy|.
+    if kind == "static":
+        assert _engine.floor_contact_time(f, 0.0, 3.5, -2.0, 0.0, 0.5) == pytest.approx(1.5, rel=1e-15)
+        assert math.isinf(_engine.floor_contact_time(f, 0.0, 3.5, 2.0, 0.0, 0.5))
+        return
+    t = _engine.floor_contact_time(f, 0.0, RADIUS + 0.5 * f.A, 0.0, 0.0, RADIUS)
+    first_up = {"symmetric-sawtooth": 0.5, "asymmetric-sawtooth": 0.5, "sine": math.asin(0.5) * f.A / f.U0}
+    assert t == pytest.approx(first_up[kind] * (f.A / f.U0 if kind != "sine" else 1.0), rel=1e-12)
+    for vy in [-3.0, -0.2]:
+        t0, y0 = 0.37, RADIUS + 2.0
+        t = _engine.floor_contact_time(f, t0, y0, vy, 0.0, RADIUS)
+        assert abs(y0 + vy * (t - t0) - RADIUS - f.height(t)) < 1e-14
+        assert vy - f.velocity(t) < 0
+
+
+@st.composite
+def bouncing_disks(draw, kind):
+    A = 10 ** draw(st.floats(-5, 0))
+    U0 = 10 ** draw(st.floats(-1, 0.7))
+    g = draw(st.sampled_from([1.0, 9.81, 0.3]))
+    e_w = draw(st.floats(0.3, 1.0))
+    f = floor_of(kind, U0, A)
+    t0 = draw(st.floats(0, 100)) * f.period()
+    return f, g, e_w, t0, RADIUS + A + draw(st.floats(0, 3)), draw(st.floats(-2, 2))
+
+
+@pytest.mark.parametrize("kind", MOVING)
+def test_random_bounce_sequences(kind):
+    """How the engine uses it: predict, move, bounce with f.velocity(t), predict again."""
+
+    @settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+    @given(bouncing_disks(kind))
+    def run(case):
+        f, g, e_w, t, y, vy = case
+        for _ in range(15):
+            t_next = check_prediction(f, t, y, vy, g, t + 1e3)
+            if not math.isfinite(t_next):
+                break
+            tau = t_next - t
+            y, vy = y + vy * tau - 0.5 * g * tau * tau, vy - g * tau
+            vy = _engine.floor_bounce_velocity(vy, f.velocity(t_next), e_w)
+            t = t_next
+            if vy - f.velocity(t) <= 0:
+                break
+
+    run()
