@@ -11,4 +11,14 @@ try:
 except PackageNotFoundError:  # running from a source tree that was not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["__version__"]
+
+def __getattr__(name):
+    # Simulation is imported lazily so that `import vibrobed` (and the theory CLI) stays fast.
+    if name == "Simulation":
+        from vibrobed.simulation import Simulation
+
+        return Simulation
+    raise AttributeError(f"module 'vibrobed' has no attribute {name!r}")
+
+
+__all__ = ["__version__", "Simulation"]
