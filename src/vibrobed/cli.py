@@ -29,6 +29,7 @@ def info() -> None:
 CLOSURE_NAMES = ("paper", "verlet-levesque", "henderson", "ideal")
 DRIVE_NAMES = ("symmetric-sawtooth", "asymmetric-sawtooth", "sine")
 MODEL_NAMES = ("dense", "dilute")
+SOURCE_NAMES = ("auto", "paper", "rising-floor")
 _THEORY_ROWS = [
     ("T0", "temperature per velocity component"),
     ("epsilon", "U0^2 / T0"),
@@ -94,6 +95,8 @@ def _theory_table(table: dict) -> dict:
 @click.option("--closure", type=click.Choice(CLOSURE_NAMES), default=None,
               help="equation-of-state closure [paper]")
 @click.option("--model", type=click.Choice(MODEL_NAMES), default=None, help="theory [dense]")
+@click.option("--source", type=click.Choice(SOURCE_NAMES), default=None,
+              help="energy source: paper S0, rising-floor S = N g U0 (asymmetric sawtooth), auto [auto]")
 @click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
@@ -121,7 +124,7 @@ def theory(config, as_json, **options):
     e_text = "-" if sol.e is None else f"{sol.e:g}"
     mu_text = "" if sol.mu is None else f", mu = {sol.mu:g}"
     table = Table(title=(f"{sol.model} theory, closure {sol.closure}: N = {sol.N:g}, g = {sol.g:g}, e = {e_text}, "
-                         f"U0 = {sol.U0:g} ({sol.drive}), sigma = {sol.sigma:g}{mu_text}"))
+                         f"U0 = {sol.U0:g} ({sol.drive}, source {sol.source}), sigma = {sol.sigma:g}{mu_text}"))
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("meaning")
