@@ -130,3 +130,16 @@ def test_run_config_errors_are_one_line_naming_each_field(tmp_path):
     cfg.write_text(SHORT_BED.replace("e = 0.95", "ee = 0.95").replace("U0 = 0.5", "U0 = -0.5"))
     line = error_line("run", str(cfg), "--json")
     assert line.startswith("Error: invalid configuration: ") and "physics.ee" in line and "drive.U0" in line
+
+
+@pytest.mark.parametrize("command, out", [("inspect", None), ("snapshot", "a.png"), ("movie", "a.gif"),
+                                          ("export", "a.xyz")])
+def test_an_h5md_file_of_another_program_is_named(tmp_path, command, out):
+    import h5py
+
+    foreign = tmp_path / "other.h5"
+    with h5py.File(foreign, "w") as f:
+        f.create_group("h5md").attrs["version"] = [1, 1]
+    args = [command, str(foreign)] + ([] if out is None else ["-o", str(tmp_path / out)])
+    line = error_line(*args)
+    assert f"{foreign}: an H5MD file, but not one written by vibrobed (no /particles/all/box/edges)" in line

@@ -37,6 +37,18 @@ __all__ = ["H5MDWriter", "H5MDReader", "Frame", "read_h5md", "BOUNDARIES"]
 
 BOUNDARIES = {"bed": ("periodic", "none"), "box": ("periodic", "periodic")}
 _RESERVED = {"profiles", "summary"}
+#: What every file of H5MDWriter holds; an H5MD file of another program may lack any of it.
+_LAYOUT = ("particles/all/box/edges", "particles/all/radius", "particles/all/position", "particles/all/velocity",
+           "observables", "parameters")
+
+
+def _check_layout(f: h5py.File, path: str) -> None:
+    """ValueError naming the file unless it is an H5MD file in vibrobed's layout."""
+    if "h5md" not in f:
+        raise ValueError(f"{path}: not an H5MD file (no /h5md group)")
+    missing = [name for name in _LAYOUT if name not in f]
+    if missing:
+        raise ValueError(f"{path}: an H5MD file, but not one written by vibrobed (no /{missing[0]})")
 
 
 def _no_eviction(f: h5py.File) -> None:
@@ -196,8 +208,11 @@ class H5MDWriter:
     # ------------------------------------------------------------------ helpers
     def _check_existing(self, n_disks, width, kind) -> None:
         f = self._f
-        if "h5md" not in f or "particles/all/position" not in f:
-            raise ValueError(f"{self.path}: not an H5MD file written by vibrobed (no /h5md or /particles/all)")
+        try:
+            _check_layout(f, self.path)
+        except ValueError:
+            f.close()
+            raise
         have_n = f["particles/all/position/value"].shape[1]
         if n_disks is not None and int(n_disks) != have_n:
             raise ValueError(f"n_disks: file has {have_n} disks, run has {n_disks}")
@@ -353,9 +368,11 @@ class H5MDReader:
             self._f = h5py.File(self.path, "r", locking=False)
         except TypeError:  # old h5py without the locking keyword
             self._f = h5py.File(self.path, "r")
-        if "h5md" not in self._f:
+        try:
+            _check_layout(self._f, self.path)
+        except ValueError:
             self._f.close()
-            raise ValueError(f"{self.path}: not an H5MD file (no /h5md group)")
+            raise
 
     def close(self) -> None:
         if self._f.id.valid:
