@@ -116,7 +116,7 @@ def theory(config, as_json, **options):
 
 
 @main.command()
-@click.argument("name", type=click.Choice(["fig1", "fig2", "fig3", "fig4"]))
+@click.argument("name", type=click.Choice(["fig1", "fig2", "fig3", "fig4", "fig5"]))
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
               help="output file (.png, .pdf or .svg)")
 @click.option("--closure", type=click.Choice(["paper", "verlet-levesque", "henderson", "ideal"]), default="paper",
@@ -134,14 +134,46 @@ def figure(name, output, closure):
 @main.command()
 @click.option("-o", "--output", "output", default="results", show_default=True, type=click.Path(file_okay=False),
               help="output directory")
-@click.option("--quick/--full", default=True, show_default=True, help="quick: PNG figures; full: also PDF, denser scans")
-def reproduce(output, quick):
-    """Reproduce the paper: theory figures (and later simulation points) plus a summary into a directory."""
+@click.option("--quick/--full", default=True, show_default=True,
+              help="quick: PNG figures, small beds (minutes); full: also PDF, denser scans, publication statistics")
+@click.option("--theory-only", is_flag=True, help="skip the simulations: theory lines only")
+@click.option("--smoke", is_flag=True, help="tiny simulations (seconds) to check the pipeline; not statistics")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="local worker processes for the simulations [number of CPUs]")
+@click.option("--serial", is_flag=True, help="run the simulations in this process (no pool)")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="run the simulations on this Dask scheduler (needs vibrobed[dask])")
+def reproduce(output, quick, theory_only, smoke, workers, serial, scheduler):
+    """Reproduce the paper: figures with theory lines and our simulation points, CSVs and summary.json.
+
+    Finished beds are stored under OUTPUT/sweep/ and reused by the next run into the same directory.
+    """
     from vibrobed.figures.pipeline import reproduce as run
 
-    ctx = run(output, quick=quick, progress=lambda stage: click.echo(f"[{stage}]", err=True))
+    if theory_only and smoke:
+        raise click.UsageError("--theory-only and --smoke exclude each other")
+    if sum([serial, scheduler is not None, workers is not None]) > 1:
+        raise click.UsageError("give at most one of --serial, --scheduler, --workers")
+    executor, client = ("serial" if serial else None), None
+    if scheduler is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise click.ClickException("--scheduler needs Dask: pip install 'vibrobed[dask]'") from None
+        client = executor = Client(scheduler)
+    try:
+        ctx = run(output, quick=quick, simulate=not theory_only, plan="smoke" if smoke else None, executor=executor,
+                  max_workers=workers, progress=lambda stage: click.echo(f"[{stage}]", err=True),
+                  log=lambda msg: click.echo(msg, err=True))
+    finally:
+        if client is not None:
+            client.close()
     for path in ctx.files:
         click.echo(str(path))
+    failed = ctx.sim_report.get("failed", [])
+    if failed:
+        raise click.ClickException(f"{len(failed)} simulation point(s) failed: "
+                                   + "; ".join(f"{f['name']}: {f['error']}" for f in failed))
 
 
 # ---------------------------------------------------------------- output files (io): inspect, snapshot, movie, export

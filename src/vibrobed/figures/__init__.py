@@ -1,14 +1,14 @@
-"""Theory versions of the paper's figures: one module per figure, each `make(...) -> Figure`.
+"""The paper's figures: one module per figure, each `make(...) -> Figure` (theory lines).
 
 Every `make` accepts `sim=None`: simulation points (a DataFrame or dict of arrays, with error
-columns) drawn on top of the theory once the simulation pipeline provides them.
+columns) drawn on top of the theory; `vibrobed reproduce` (figures.pipeline) runs the beds for them.
 """
 
 from __future__ import annotations
 
 from importlib import import_module
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5")
 
 
 def make(name: str, **kwargs):

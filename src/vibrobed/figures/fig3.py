@@ -35,7 +35,9 @@ def make(*, sim=None, closure: str = "paper", drive: str = DEFAULT_DRIVE, z_top=
               "\n"
               rf"Dense theory: $\epsilon$ = {eps['sine']:.3f} with $\langle U^2\rangle = U_0^2/2$ (sine), "
               rf"{eps['symmetric-sawtooth']:.3f} with $\langle U^2\rangle = U_0^2$ (sawtooth); "
-              "the caption's 0.2 matches the former."),
+              "the caption's 0.2 matches the former.\n"
+              "Theory only: the engine has no viscous drag (physics.mu > 0 is rejected); "
+              "the paper's simulations are for inelastic collisions only, too."),
         ylim_top=2.1,
     )
     ax = fig.axes[0]

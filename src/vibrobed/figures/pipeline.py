@@ -1,17 +1,21 @@
 """`vibrobed reproduce`: an ordered list of stages writing into one output directory.
 
-For now the stages are theory -> figures -> summary.  A simulation stage joins later by
-`add_stage("simulation", fn, before="figures")`: it receives the same context and fills
-`ctx.sim["fig1"]` (etc.) with points that the figures stage then draws over the theory lines.
+Stages: theory -> simulation -> figures -> summary.  The simulation stage runs the beds of a
+`Plan` (figures.points: `smoke`, `quick`, `full`) as a sweep (vibrobed.sweep) whose result store
+is `<outdir>/sweep/`, so a second `reproduce` into the same directory reuses every finished bed;
+it fills `ctx.sim["fig1"]`, `["fig2"]` (profiles) and `["fig5"]` (Cpp vs x), which the figures
+stage draws over the theory lines, and writes the points as CSV next to the figures.  More stages
+join by `add_stage(name, fn, before=...)`; `reproduce(..., simulate=False)` skips the simulations.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+import time
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import pandas as pd
 
@@ -24,10 +28,19 @@ from . import FIGURES, make, save
 class Context:
     outdir: Path
     quick: bool = True
+    plan: Any = None  # figures.points.Plan of the simulation stage
+    executor: Any = None  # sweep executor: None (process pool), "serial", a dask Client, an Executor
+    max_workers: int | None = None
+    log: Callable[[str], None] | None = None
     theory: dict = field(default_factory=dict)  # name -> TheorySolution or DataFrame
     sim: dict = field(default_factory=dict)  # figure name -> points for make(sim=...)
+    sim_report: dict = field(default_factory=dict)  # what the simulation stage measured
     files: list = field(default_factory=list)
     summary: dict = field(default_factory=dict)
+
+    def say(self, message: str) -> None:
+        if self.log:
+            self.log(message)
 
 
 Stage = Callable[[Context], None]
@@ -49,13 +62,73 @@ def _theory(ctx: Context) -> None:
     ctx.files.append(path)
 
 
+def _simulation(ctx: Context) -> None:
+    from vibrobed.sweep import run_sweep
+
+    from .points import THEORY_ONLY, mcnamara_luding_points, plan_points, profile_comparison, profile_points
+
+    plan = ctx.plan
+    table = ctx.theory.get("fig4")
+    points = plan_points(plan, table if isinstance(table, pd.DataFrame) else None)
+    t0 = time.perf_counter()
+    done = [0]
+
+    def report(r):
+        done[0] += 1
+        how = "stored" if r.cached else (f"{r.wall_seconds:.1f} s" if r.wall_seconds is not None else "")
+        ctx.say(f"  [{done[0]}/{len(points)}] {r.name}: {r.status} {how}" + (f" - {r.error}" if r.error else ""))
+
+    res = run_sweep(points, ctx.outdir / "sweep", executor=ctx.executor, max_workers=ctx.max_workers,
+                    on_result=report)
+    wall = time.perf_counter() - t0
+    rep: dict = {"plan": asdict(plan), "wall_seconds": wall, "points": len(res), "cached": res.n_cached,
+                 "failed": [{"name": r.name, "error": r.error} for r in res.failed],
+                 "point_seconds": sum(r.wall_seconds or 0.0 for r in res if not r.cached),  # summed over workers
+                 "theory_only": dict(THEORY_ONLY)}
+    for name in ("fig1", "fig2"):
+        try:
+            r = res[name]
+        except KeyError:
+            continue
+        if not r.ok:
+            continue
+        pts = profile_points(r.result)
+        ctx.sim[name] = pts
+        ctx.files.append(_write_csv(pts, ctx.outdir / f"{name}_sim.csv"))
+        th = ctx.theory[name]
+        rep[name] = {"config": r.config, **profile_comparison(pts, r.result["summary"], th["dense"], th["dilute"])}
+    ml = mcnamara_luding_points(res, table)
+    if len(ml):
+        ctx.sim["fig5"] = ml
+        ctx.files.append(_write_csv(ml, ctx.outdir / "fig5_sim.csv"))
+        ratio = ml["Cpp"] / ml["Cpp_theory_at_x"]
+        rep["fig5"] = {
+            "points": ml.to_dict(orient="records"),
+            "by_set": {label: {"points": int(len(g)), "Cpp_over_theory_at_x_mean": float(ratio[g.index].mean()),
+                               "Cpp_over_theory_at_x_min": float(ratio[g.index].min()),
+                               "Cpp_over_theory_at_x_max": float(ratio[g.index].max())}
+                       for label, g in ml.groupby("set", sort=False)},
+        }
+    ctx.sim_report = rep
+
+
+def _write_csv(df: pd.DataFrame, path: Path) -> Path:
+    df.to_csv(path, index=False, float_format="%.10g")
+    return path
+
+
 def _figures(ctx: Context) -> None:
     exts = (".png",) if ctx.quick else (".png", ".pdf")
     for name in FIGURES:
         kw = {"sim": ctx.sim.get(name)}
-        if name == "fig4" and isinstance(ctx.theory.get("fig4"), pd.DataFrame):
+        if name in ("fig4", "fig5") and isinstance(ctx.theory.get("fig4"), pd.DataFrame):
             kw["table"] = ctx.theory["fig4"]
+        if name == "fig5":
+            kw["note"] = _fig5_note(ctx)
         fig = make(name, **kw)
+        if ctx.plan is not None and name in ("fig1", "fig2") and name not in ctx.sim:
+            fig.axes[0].text(0.02, 0.02, "no simulation points (see summary.json)", transform=fig.axes[0].transAxes,
+                             fontsize=7, color="C3")
         for ext in exts:
             ctx.files.append(save(fig, ctx.outdir / f"{name}{ext}"))
         import matplotlib.pyplot as plt
@@ -63,8 +136,26 @@ def _figures(ctx: Context) -> None:
         plt.close(fig)
 
 
-def _clean(d: dict) -> dict:
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+def _fig5_note(ctx: Context) -> str | None:
+    if ctx.plan is None:
+        return "Theory only (reproduce --theory-only): no simulation points."
+    rep = ctx.sim_report
+    text = f"Simulation plan '{ctx.plan.name}': {ctx.plan.ml_disks} disks per bed, {ctx.plan.ml_tau:g} relaxation times."
+    failed = [f["name"] for f in rep.get("failed", []) if f["name"].startswith("fig5/")]
+    if failed:
+        text += f" Failed (see summary.json): {', '.join(failed)}."
+    return text
+
+
+def _clean(d):
+    """NaN/inf -> None, recursively (summary.json is strict JSON)."""
+    if isinstance(d, float):
+        return d if math.isfinite(d) else None
+    if isinstance(d, dict):
+        return {k: _clean(v) for k, v in d.items()}
+    if isinstance(d, (list, tuple)):
+        return [_clean(v) for v in d]
+    return d
 
 
 def _summary(ctx: Context) -> None:
@@ -78,14 +169,19 @@ def _summary(ctx: Context) -> None:
             d = table[(table["set"] == label) & table["feasible"]]
             out["family"][label] = {"points": int(len(d)), "U0_min": float(d.U0.min()), "x_min": float(d.x.min()),
                                     "Cpp_min": float(d.Cpp.min()), "Cpp_max": float(d.Cpp.max())}
-    out["simulation"] = sorted(ctx.sim)
-    ctx.summary = out
+    from .points import THEORY_ONLY
+
+    out["simulation"] = ctx.sim_report if ctx.plan is not None else {"skipped": "theory only",
+                                                                     "theory_only": dict(THEORY_ONLY)}
+    out["files"] = [str(Path(f).name) for f in ctx.files]
+    ctx.summary = _clean(out)
     path = ctx.outdir / "summary.json"
-    path.write_text(json.dumps(out, indent=2))
+    path.write_text(json.dumps(ctx.summary, indent=2, default=str))
     ctx.files.append(path)
 
 
-STAGES: list[tuple[str, Stage]] = [("theory", _theory), ("figures", _figures), ("summary", _summary)]
+STAGES: list[tuple[str, Stage]] = [("theory", _theory), ("simulation", _simulation), ("figures", _figures),
+                                    ("summary", _summary)]
 
 
 def add_stage(name: str, fn: Stage, *, before: str = "figures") -> None:
@@ -96,11 +192,34 @@ def add_stage(name: str, fn: Stage, *, before: str = "figures") -> None:
     STAGES.insert(names.index(before), (name, fn))
 
 
-def reproduce(outdir, *, quick: bool = True, progress: Callable[[str], None] | None = None) -> Context:
-    """Run every stage into outdir (created); returns the context (files written, summary)."""
-    ctx = Context(outdir=Path(outdir), quick=quick)
+def reproduce(outdir, *, quick: bool = True, simulate: bool = True, plan=None, executor=None,
+              max_workers: int | None = None, progress: Callable[[str], None] | None = None,
+              log: Callable[[str], None] | None = None) -> Context:
+    """Run every stage into outdir (created); returns the context (files written, summary).
+
+    quick: PNG figures, the `quick` simulation plan; False: also PDF, denser theory scans, the
+    `full` plan. simulate=False: theory only (the simulation stage is skipped). plan: a Plan or
+    a preset name ('smoke', 'quick', 'full') instead of the one `quick` selects. executor,
+    max_workers: where the beds run (vibrobed.sweep.run_sweep). progress(stage name) is called
+    before each stage, log(message) for each finished bed.
+    """
+    from .points import PLANS, Plan
+
+    if simulate:
+        plan = plan if plan is not None else ("quick" if quick else "full")
+        if isinstance(plan, str):
+            if plan not in PLANS:
+                raise ValueError(f"plan: must be one of {list(PLANS)} or a Plan, got {plan!r}")
+            plan = PLANS[plan]
+        elif not isinstance(plan, Plan):
+            raise TypeError(f"plan: expected a Plan or a preset name, got {type(plan).__name__}")
+    else:
+        plan = None
+    ctx = Context(outdir=Path(outdir), quick=quick, plan=plan, executor=executor, max_workers=max_workers, log=log)
     ctx.outdir.mkdir(parents=True, exist_ok=True)
     for name, fn in STAGES:
+        if name == "simulation" and plan is None:
+            continue
         if progress:
             progress(name)
         fn(ctx)

@@ -1,0 +1,27 @@
+"""Executor-agnostic parameter sweeps with a resumable result store.
+
+`run_sweep(points, store_dir)` runs named configs (`Point(name, config, options)`) through a task
+(default `bed_point`: one bed run -> summary + profiles) on a local process pool, in this process
+(`executor="serial"`), or on a Dask cluster (`executor=client`). One JSON record per finished
+point, keyed by a hash of the resolved config, is written atomically into `store_dir`; a re-run
+skips the points already finished and re-runs the failed ones.
+"""
+
+from .executors import SerialExecutor, open_executor
+from .store import ResultStore, point_key
+from .sweep import Point, PointResult, SweepResult, resolve_run_config, run_sweep
+from .tasks import bed_point, coarsen_accumulator_state
+
+__all__ = [
+    "Point",
+    "PointResult",
+    "SweepResult",
+    "ResultStore",
+    "SerialExecutor",
+    "bed_point",
+    "coarsen_accumulator_state",
+    "open_executor",
+    "point_key",
+    "resolve_run_config",
+    "run_sweep",
+]
