@@ -81,7 +81,7 @@ def test_figure_writes_png_and_pdf(tmp_path):
 
 
 def test_reproduce_writes_figures_and_summary(tmp_path):
-    r = run("reproduce", "-o", str(tmp_path / "out"), "--quick")
+    r = run("reproduce", "-o", str(tmp_path / "out"), "--quick", "--theory-only")  # simulations: test_reproduce.py
     assert r.exit_code == 0, r.output
     out = tmp_path / "out"
     for f in ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "summary.json", "theory_family.csv"):

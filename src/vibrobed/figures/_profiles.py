@@ -21,8 +21,10 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
     fig, ax = new_figure()
     ax.plot(z / dense.sigma, dense.profile(z), label=f"present analysis (dense, closure '{closure}')", **DENSE_STYLE)
     ax.plot(z / dense.sigma, dilute.profile(z), label="low-density theory (Kumaran 1998)", **DILUTE_STYLE)
-    plot_points(ax, sim, "z", "nu", xerr_key=None, yerr_key="nu_err", color="k", ms=2.8,
-                label="simulation (density of disk centres, 1 s.e.)")
+    plot_points(ax, sim, "z", "nu", xerr_key=None, yerr_key="nu_err", color="k", ms=2.8, label="simulation")
+    if sim is not None:
+        note += ("\nPoints: our event-driven simulation, area fraction of disk centres (pi sigma^2/4) rho, "
+                 "as in the theory; error bars: 1 block standard error.")
     ax.set_xlabel(r"$z/\sigma$")
     ax.set_ylabel(r"area fraction $\nu$")
     ax.set_xlim(0, ztop / dense.sigma)

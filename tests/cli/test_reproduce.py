@@ -1,0 +1,116 @@
+"""`vibrobed reproduce`: the staged pipeline with a tiny simulation stage, resume, CLI flags."""
+
+import json
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+from matplotlib.container import ErrorbarContainer
+
+from vibrobed.cli import main
+from vibrobed.figures import make
+from vibrobed.figures.pipeline import reproduce
+from vibrobed.figures.points import PLANS, Plan, plan_points
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke")
+    messages = []
+    ctx = reproduce(out, plan="smoke", executor="serial", log=messages.append)
+    return out, ctx, messages
+
+
+def errorbars(fig):
+    return [c for c in fig.axes[0].containers if isinstance(c, ErrorbarContainer)]
+
+
+def test_smoke_pipeline_writes_figures_csvs_and_summary(smoke):
+    out, ctx, messages = smoke
+    for name in ("fig1", "fig2", "fig3", "fig4", "fig5"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    for name in ("fig1_sim.csv", "fig2_sim.csv", "fig5_sim.csv", "summary.json", "theory_family.csv"):
+        assert (out / name).is_file()
+    assert len(messages) == len(plan_points(PLANS["smoke"], ctx.theory["fig4"]))
+    summary = json.loads((out / "summary.json").read_text())
+    sim = summary["simulation"]
+    assert sim["plan"]["name"] == "smoke" and sim["failed"] == [] and sim["cached"] == 0
+    assert "viscous drag" in sim["theory_only"]["fig3"]
+    # the points in summary.json are the ones in the CSV
+    csv = pd.read_csv(out / "fig5_sim.csv")
+    assert len(csv) == len(sim["fig5"]["points"]) == 2
+    assert np.allclose(csv["Cpp"], [p["Cpp"] for p in sim["fig5"]["points"]])
+    assert set(csv["set"]) == {"central"}
+
+
+def test_profile_points_are_centre_densities_with_errors(smoke):
+    out, ctx, _ = smoke
+    p = pd.read_csv(out / "fig2_sim.csv")
+    assert {"z", "nu", "nu_err", "z_lo", "z_hi", "nu_area"} <= set(p.columns)
+    assert (p["z_hi"] > 0).all() and np.allclose(p["z_hi"] - p["z_lo"], 0.25)
+    # the centre density integrates to the disk area per width (minus the few centres below z = 0)
+    area = np.pi / 4 * 3.0
+    assert abs(np.sum(p["nu"] * (p["z_hi"] - p["z_lo"])) - area) < 0.01 * area
+    assert (p["nu_err"].dropna() >= 0).all() and p["nu_err"].notna().sum() > 10
+    cmp = json.loads((out / "summary.json").read_text())["simulation"]["fig2"]
+    assert cmp["T"] > 0 and cmp["profile_bins"] > 10 and cmp["config"]["drive"]["U0"] == 1.0
+
+
+def test_figures_carry_the_simulation_points(smoke):
+    _, ctx, _ = smoke
+    for name in ("fig1", "fig2"):
+        fig = make(name, sim=ctx.sim[name])
+        (bars,) = errorbars(fig)
+        x, y = bars.lines[0].get_data()
+        assert np.array_equal(x, ctx.sim[name]["z"]) and np.array_equal(y, ctx.sim[name]["nu"])
+        assert bars.has_yerr
+        plt.close(fig)
+    fig = make("fig5", sim=ctx.sim["fig5"], table=ctx.theory["fig4"])
+    (bars,) = errorbars(fig)
+    x, y = bars.lines[0].get_data()
+    assert np.array_equal(y, ctx.sim["fig5"]["Cpp"]) and bars.has_xerr and bars.has_yerr
+    plt.close(fig)
+    fig = make("fig3")
+    assert errorbars(fig) == []  # theory only: no drag in the engine
+    plt.close(fig)
+
+
+def test_second_run_reuses_the_stored_beds(smoke, tmp_path):
+    out, ctx, _ = smoke
+    again = reproduce(out, plan="smoke", executor="serial")
+    rep = again.sim_report
+    assert rep["cached"] == rep["points"] and rep["point_seconds"] == 0.0
+    pd.testing.assert_frame_equal(again.sim["fig5"], ctx.sim["fig5"])
+
+
+def test_theory_only_skips_the_simulations(tmp_path):
+    ctx = reproduce(tmp_path, simulate=False)
+    assert ctx.sim == {} and not (tmp_path / "sweep").exists() and not (tmp_path / "fig5_sim.csv").exists()
+    assert json.loads((tmp_path / "summary.json").read_text())["simulation"]["skipped"] == "theory only"
+    assert (tmp_path / "fig5.png").is_file()
+
+
+def test_plan_validation_names_the_field():
+    with pytest.raises(ValueError, match="ml: unknown sets"):
+        Plan("x", ml=(("nope", (1.0,)),))
+    with pytest.raises(ValueError, match="ml_tau"):
+        Plan("x", ml_tau=0.0)
+    with pytest.raises(ValueError, match="plan"):
+        reproduce("/nonexistent-never-created", plan="huge")
+
+
+def test_cli_flags(tmp_path):
+    runner = CliRunner()
+    r = runner.invoke(main, ["reproduce", "-o", str(tmp_path / "t"), "--theory-only"])
+    assert r.exit_code == 0, r.output
+    assert not (tmp_path / "t" / "sweep").exists() and (tmp_path / "t" / "fig2.png").is_file()
+    r = runner.invoke(main, ["reproduce", "-o", str(tmp_path / "s"), "--smoke", "--serial"])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "s" / "fig5_sim.csv").is_file() and "fig5/central" in r.output
+    for bad in (["--theory-only", "--smoke"], ["--serial", "--workers", "2"]):
+        r = runner.invoke(main, ["reproduce", "-o", str(tmp_path / "b"), *bad])
+        assert r.exit_code == 2 and ("exclude" in r.output or "at most one" in r.output)
+    r = runner.invoke(main, ["reproduce", "-o", str(tmp_path / "b"), "--workers", "0"])
+    assert r.exit_code == 2
