@@ -53,8 +53,8 @@ class Plan:
     ml_tau: float = 150.0
     # (set, target dense-theory x values): the central set densely, variants at a few x
     ml: tuple = (("central", (2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0)),
-                 ("N+", (8.0, 32.0, 128.0)), ("g+", (4.0, 16.0, 64.0)), ("g-", (4.0, 16.0, 64.0)),
-                 ("e-", (4.0, 16.0, 64.0, 256.0)), ("N-", (4.0, 16.0)))
+                 ("N+", (8.0, 32.0, 128.0)), ("N-", (4.0, 16.0, 64.0)), ("g+", (4.0, 16.0, 64.0)),
+                 ("g-", (4.0, 16.0, 64.0)), ("e+", (4.0, 16.0, 64.0)), ("e-", (4.0, 16.0, 64.0, 256.0)))
     equilibrate_tau: float = 30.0
     samples_per_tau: float = 4.0
     seed: int = 1
@@ -75,7 +75,7 @@ PLANS = {
     # seconds: checks the pipeline end to end; its points are not statistics
     "smoke": Plan("smoke", profile_disks=45, profile_tau=30.0, fig1_disks=45, fig1_tau=20.0, ml_disks=48,
                   ml_tau=15.0, ml=(("central", (4.0, 40.0)),), equilibrate_tau=5.0, samples_per_tau=2.0),
-    # a few minutes on two cores
+    # about a minute or two on two cores: every set, the central one at eight x
     "quick": Plan("quick"),
     # publication statistics: 3-5x wider beds, 4-7x longer windows, all seven sets at ten x each
     "full": Plan("full", profile_disks=1500, profile_tau=4000.0, fig1_disks=1500, fig1_tau=2000.0, ml_disks=960,
