@@ -114,11 +114,20 @@ class RunConfig(_Strict):
         return self.checkpoint_every if self.checkpoint_every is not None else 10.0 * self.sample_every
 
 
+class OutputConfig(_Strict):
+    """The `[output]` table: what `vibrobed run --out` writes (the trajectory does not depend on it)."""
+
+    frame_every: Optional[float] = Field(
+        default=None, gt=0, description="simulated time between particle frames; default run.checkpoint_every"
+    )
+
+
 class Config(_Strict):
     system: SystemConfig
     physics: PhysicsConfig = PhysicsConfig()
     drive: Optional[DriveConfig] = None
     run: RunConfig = RunConfig()
+    output: OutputConfig = OutputConfig()
 
     @model_validator(mode="after")
     def _cross_checks(self) -> "Config":

@@ -10,9 +10,9 @@ checkpoint (`resume=True`) truncates whatever was appended after the checkpoint 
 continues bit for bit, because the engine state at a synchronisation point determines the rest
 of the trajectory and the schedule depends on the config alone.
 
-The config TOML may carry an `[output]` table (read here, not by `vibrobed.config`, whose models
-forbid unknown keys): `frame_every` (simulated time between frames; default the checkpoint
-interval). It is removed before the rest is validated and recorded under /parameters with it.
+The config's `[output]` table (`vibrobed.config.OutputConfig`) sets `frame_every`, the simulated
+time between frames (default: the checkpoint interval); the resolved value is recorded under
+/parameters.
 """
 
 from __future__ import annotations
@@ -22,21 +22,19 @@ import math
 import os
 import time as _time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from vibrobed.analysis import BedAccumulator, default_z_edges, engine_counters
+from vibrobed.analysis import BedAccumulator
 from vibrobed.config import Config, ConfigError, parse_config
 from vibrobed.io import H5MDReader, H5MDWriter, load_checkpoint, save_checkpoint
 from vibrobed.progress import RunProgress
 from vibrobed.simulation import Simulation
 
 __all__ = [
-    "OutputConfig",
     "RunSpec",
     "RunResult",
     "OutputExists",
@@ -58,37 +56,21 @@ class ResumeError(RuntimeError):
     """A run cannot be resumed (no checkpoint, different config, different file)."""
 
 
-class OutputConfig(BaseModel):
-    """The `[output]` table of a run config."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-    frame_every: Optional[float] = Field(
-        default=None, gt=0, description="simulated time between particle frames; default run.checkpoint_every"
-    )
-
-
 @dataclass(frozen=True)
 class RunSpec:
     """A validated simulation config plus the runner's output options."""
 
     config: Config
-    output: OutputConfig = field(default_factory=OutputConfig)
 
     def resolved(self) -> dict[str, Any]:
         """The fully resolved configuration as a JSON-friendly dict (what /parameters records)."""
         d = self.config.model_dump(mode="json")
-        d["output"] = self.output.model_dump(mode="json")
         d["output"]["frame_every"] = self.frame_every
         return d
 
     @property
     def frame_every(self) -> float:
-        return self.output.frame_every if self.output.frame_every is not None else self.config.run.sync_every
-
-
-def _format_output_error(err: ValidationError) -> str:
-    lines = [f"{'.'.join(str(p) for p in ('output', *e['loc']))}: {e['msg']}" for e in err.errors()]
-    return "invalid configuration:\n  " + "\n  ".join(lines)
+        return self.config.output.frame_every if self.config.output.frame_every is not None else self.config.run.sync_every
 
 
 def load_run_spec(source: RunSpec | Config | dict | str | Path, *, checkpoint_every: float | None = None) -> RunSpec:
@@ -113,18 +95,13 @@ def load_run_spec(source: RunSpec | Config | dict | str | Path, *, checkpoint_ev
             data = source.model_dump()
         else:
             data = dict(source)
-        output = data.pop("output", {}) if isinstance(data, dict) else {}
-        try:
-            out_cfg = OutputConfig.model_validate(output)
-        except ValidationError as err:
-            raise ConfigError(_format_output_error(err)) from None
-        spec = RunSpec(parse_config(data), out_cfg)
+        spec = RunSpec(parse_config(data))
     if checkpoint_every is not None:
         if not (math.isfinite(checkpoint_every) and checkpoint_every > 0):
             raise ConfigError(f"checkpoint_every: must be a positive finite time, got {checkpoint_every}")
         d = spec.config.model_dump()
         d["run"]["checkpoint_every"] = float(checkpoint_every)
-        spec = RunSpec(parse_config(d), spec.output)
+        spec = RunSpec(parse_config(d))
     return spec
 
 
@@ -167,21 +144,6 @@ def _flush_observables(writer: H5MDWriter, pending: list[tuple[int, float, dict]
 
 def _engine_state(sim: Simulation) -> dict[str, Any]:
     return {k: v for k, v in sim.get_state().items() if k not in ("config", "seed")}
-
-
-def _bed_accumulator(sim: Simulation, n_blocks: int) -> BedAccumulator:
-    c = sim.config
-    d = c.drive_or_default
-    A = d.amplitude if d.waveform != "static" else 0.0
-    U0 = d.U0 if d.waveform != "static" else 0.0
-    # the engine's nominal height (initial lattice + 10 sigma + 5 T/g) plus 20 sigma of tail: the
-    # exact nu(z) then holds all but a negligible fraction of the disk area of a driven bed
-    z_max = sim.height + 20.0 * c.physics.sigma
-    return BedAccumulator(
-        c.system.n_disks, sim.width, c.physics.sigma, c.physics.g, c.physics.e, U0,
-        radius=sim.radii(), z_edges=default_z_edges(c.physics.sigma, z_max, A),
-        measure_from=c.run.equilibrate, n_blocks=n_blocks,
-    )
 
 
 def _measured_samples(sim: Simulation) -> int:
@@ -299,14 +261,12 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
         if sim.time != t_start:
             raise ResumeError(f"{ck_path}: engine time {sim.time} differs from the checkpoint time {t_start}")
     else:
-        # 16 blocks when the window holds enough samples (BedAccumulator needs >= n_blocks)
-        acc = _bed_accumulator(sim, n_blocks=min(16, n_measured))
+        acc = sim.bed_accumulator()
         if ck_path is not None and ck_path.exists():
             ck_path.unlink()  # a stale checkpoint must never be resumed into this new file
     times, sample_set, sync_set = schedule(sim)
     r = spec.config.run
     t_end = r.equilibrate + r.duration
-    sigma = spec.config.physics.sigma
     frame_every = spec.frame_every
     params = spec.resolved()
     writer = None
@@ -334,7 +294,7 @@ def _run_bed(spec: RunSpec, out: Path | None, ck_path: Path | None, resume: bool
                 sim.run(until=t, sync=t in sync_set)
                 if t in sample_set:
                     pos, vel = sim.positions(), sim.velocities()
-                    acc.add_sample(t, pos[:, 1] - 0.5 * sigma, vel, engine_counters(sim.counters(), sim.accumulators()))
+                    sim.feed(acc, pos, vel)
                     if writer is not None:
                         pending.append((k + 1, t, acc.last_sample()))
                         if _frame_due(t, t_prev_sample, frame_every) or t == t_end:

@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Optional
 
 import numpy as np
 
 from vibrobed import _engine
+from vibrobed.analysis import BedAccumulator, default_z_edges, engine_counters
 from vibrobed.config import Config, ConfigError, load_config, parse_config
+from vibrobed.theory import rest_height  # re-exported: h0 of DESIGN.md
 
 __all__ = ["Simulation", "Snapshot", "SimulationStuck", "box_length", "triangular_lattice", "bed_lattice", "rest_height"]
 
@@ -79,17 +81,6 @@ def bed_lattice(n: int, width: float, sigma: float, floor_top: float, rng: np.ra
     x = np.mod((col + 0.5) * dx + offset[row], width)
     y = floor_top + 0.6 * sigma + row * dy
     return x, y
-
-
-def rest_height(n_per_width: float, sigma: float = 1.0) -> float:
-    """h0 of DESIGN.md: centre of mass (z = y - sigma/2) of the bed at rest in triangular close
-    packing, rows sqrt(3)/2 sigma apart, first row at z = 0, last row filled fractionally."""
-    layers = n_per_width * sigma
-    full = int(math.floor(layers))
-    frac = layers - full
-    dz = math.sqrt(3.0) / 2.0 * sigma
-    moment = sum(k * dz for k in range(full)) + frac * full * dz
-    return moment / layers
 
 
 def maxwell_velocities(n: int, T: float, rng: np.random.Generator) -> np.ndarray:
@@ -201,27 +192,54 @@ class Simulation:
         sync_set = set(self.sync_times().tolist())
         times = np.union1d(self.sample_times(), self.sync_times())
         sample_set = set(self.sample_times().tolist())
+        bed = self.config.system.kind == "bed"
+        self._accumulator = self.bed_accumulator() if bed else None
         measuring = False
-        self._measure_positions = []
         for t in times.tolist():
             if t <= self.time:
                 continue
             self.run(until=t, sync=t in sync_set)
             if t not in sample_set:
                 continue
+            if bed:
+                self.feed(self._accumulator)
             if not measuring and t >= r.equilibrate - 1e-12:
                 measuring = True
                 samples.append(self.snapshot())
                 continue
             if measuring:
                 samples.append(self.snapshot())
-                self._record_sample()
                 for fn in self.callbacks:
                     fn(self)
         if not samples:
             samples.append(self.snapshot())
         self._samples = samples
         return self.summary(cpu_seconds=_time.process_time() - cpu0)
+
+    def bed_accumulator(self, n_blocks: Optional[int] = None) -> BedAccumulator:
+        """The bed observables of a config run (vibrobed.analysis.BedAccumulator): profiles on
+        sigma/20 bins up to the engine's nominal height plus 20 sigma of tail, block errors from
+        16 blocks, or fewer when the measurement window holds fewer samples."""
+        c = self.config
+        d = c.drive_or_default
+        static = d.waveform == "static"
+        if n_blocks is None:
+            n_measured = int(np.count_nonzero(self.sample_times() >= c.run.equilibrate)) - 1
+            n_blocks = min(16, n_measured)
+        z_max = self.height + 20.0 * c.physics.sigma
+        return BedAccumulator(
+            c.system.n_disks, self.width, c.physics.sigma, c.physics.g, c.physics.e, 0.0 if static else d.U0,
+            radius=self.radii(), z_edges=default_z_edges(c.physics.sigma, z_max, 0.0 if static else d.amplitude),
+            measure_from=c.run.equilibrate, n_blocks=n_blocks,
+        )
+
+    def feed(self, acc: BedAccumulator, positions: Optional[np.ndarray] = None,
+             velocities: Optional[np.ndarray] = None) -> None:
+        """Add the current state (heights z = y - sigma/2, velocities, cumulative counters) to acc."""
+        pos = self.positions() if positions is None else positions
+        vel = self.velocities() if velocities is None else velocities
+        acc.add_sample(self.time, pos[:, 1] - 0.5 * self.config.physics.sigma, vel,
+                       engine_counters(self.counters(), self.accumulators()))
 
     # ------------------------------------------------------------------ state and observables
     @property
@@ -312,11 +330,6 @@ class Simulation:
         self._engine.set_state({k: v for k, v in state.items() if k not in ("config", "seed")})
 
     # ------------------------------------------------------------------ summaries
-    def _record_sample(self) -> None:
-        if self.config.system.kind == "bed":
-            p, v = self.positions(), self.velocities()
-            self._measure_positions.append((p[:, 1].copy(), v.copy()))
-
     def summary(self, cpu_seconds: Optional[float] = None) -> dict[str, Any]:
         """The summary object of DESIGN.md for this run's measurement window."""
         samples = getattr(self, "_samples", None) or [self._start, self.snapshot()]
@@ -334,41 +347,16 @@ class Simulation:
             out["collision_rate"] = self.collision_rate(s0)
             out["T"] = self.temperature()
         else:
-            out.update(self._bed_summary(samples))
+            out.update(self._bed_summary())
         if cpu_seconds is not None:
             out["cpu_seconds"] = cpu_seconds
         return out
 
-    def _bed_summary(self, samples: list[Snapshot]) -> dict[str, Any]:
-        c = self.config
-        sigma, g, e = c.physics.sigma, c.physics.g, c.physics.e
-        d = c.drive_or_default
-        width = self.width
-        N = self.n_disks / width
-        recs = getattr(self, "_measure_positions", [])
-        out: dict[str, Any] = {}
-        if len(samples) >= 2:
-            def rate(key: str) -> Callable[[Snapshot, Snapshot], float]:
-                return lambda a, b: (b.accumulators[key] - a.accumulators[key]) / ((b.time - a.time) * width)
-            for name, key in (("D", "energy_lost_pairs"), ("S", "energy_in_floor"), ("D_floor", "energy_lost_floor")):
-                out[name] = rate(key)(samples[0], samples[-1])
-                out[name + "_err"] = _block_error(samples, rate(key))
-        if recs:
-            Ts = np.array([0.5 * np.mean(np.sum((v - v.mean(axis=0)) ** 2, axis=1)) for _, v in recs])
-            hs = np.array([np.mean(y - 0.5 * sigma) for y, _ in recs])
-            out["T"], out["T_err"] = float(Ts.mean()), _series_error(Ts)
-            out["h"], out["h_err"] = float(hs.mean()), _series_error(hs)
-            h0 = rest_height(N, sigma)
-            out["h0"] = h0
-            out["x"], out["x_err"] = 2.0 * (out["h"] - h0) / sigma, 2.0 * out["h_err"] / sigma
-            if "D" in out and e < 1.0:
-                cpp = out["D"] / ((1.0 - e) * N**2 * sigma * g * math.sqrt(out["T"] / 2.0))
-                out["Cpp"] = cpp
-                out["Cpp_err"] = abs(cpp) * math.hypot(out["D_err"] / out["D"] if out["D"] else 0.0, 0.5 * out["T_err"] / out["T"])
-            if d.waveform != "static":
-                out["epsilon"] = d.U0**2 / out["T"]
-                out["epsilon_err"] = out["epsilon"] * out["T_err"] / out["T"]
-        return out
+    def _bed_summary(self) -> dict[str, Any]:
+        acc = getattr(self, "_accumulator", None)
+        if acc is None or acc.n_measured < 2:
+            return {}
+        return acc.summary()
 
 
 def _z_of(a: Snapshot, b: Snapshot) -> float:
@@ -385,13 +373,3 @@ def _block_error(samples: list[Snapshot], f: Callable[[Snapshot, Snapshot], floa
     idx = np.linspace(0, len(samples) - 1, blocks + 1).round().astype(int)
     vals = np.array([f(samples[i], samples[j]) for i, j in zip(idx[:-1], idx[1:])])
     return float(vals.std(ddof=1) / math.sqrt(blocks))
-
-
-def _series_error(x: np.ndarray, blocks: int = 10) -> float:
-    """Block-average standard error of a sampled time series."""
-    if len(x) < 2 * blocks:
-        blocks = len(x) // 2
-    if blocks < 2:
-        return float("nan")
-    m = np.array([b.mean() for b in np.array_split(x, blocks)])
-    return float(m.std(ddof=1) / math.sqrt(blocks))

@@ -1,0 +1,28 @@
+"""The config models: the [output] table belongs to the config, errors name the field."""
+
+from pathlib import Path
+
+import pytest
+
+from vibrobed.config import ConfigError, load_config, parse_config
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+BED = {"system": {"kind": "bed", "n_disks": 20, "width": 10.0}}
+
+
+def test_example_configs_with_an_output_table_load():
+    cfg = load_config(EXAMPLES / "bed-quick.toml")
+    assert cfg.output.frame_every == 2.0 and cfg.system.kind == "bed"
+
+
+def test_output_table_defaults_and_validation():
+    assert parse_config(BED).output.frame_every is None
+    with pytest.raises(ConfigError, match=r"output\.frame_every"):
+        parse_config({**BED, "output": {"frame_every": -1.0}})
+    with pytest.raises(ConfigError, match=r"output\.frames"):
+        parse_config({**BED, "output": {"frames": 3}})
+
+
+def test_unknown_section_is_named():
+    with pytest.raises(ConfigError, match=r"outputs"):
+        parse_config({**BED, "outputs": {}})
