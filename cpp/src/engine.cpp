@@ -233,6 +233,9 @@ void Engine::synchronize() {
     predict_full(i);
     times[i] = choose_next(plans_[i]);
   }
+#ifndef VIBROBED_BINARY_HEAP
+  queue_.attach(&plans_[0].queue, sizeof(Plan));
+#endif
   queue_.build(times.data(), n_, now_);
   guard_events_ = counters_.events;
   guard_time_ = now_;

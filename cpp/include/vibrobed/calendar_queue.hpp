@@ -7,6 +7,7 @@
 // touches the disk's own record and one bucket head, not its list neighbours. Insert/delete are
 // O(1), pop is O(log k) for the few events k of one bucket: the cost per event does not grow
 // with N (a binary heap's does). The pop order is (time, disk index): deterministic.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -18,15 +19,26 @@ namespace vibrobed {
 
 class CalendarQueue {
  public:
+  // Everything the queue keeps per disk, in one 16-byte record. The records live in the
+  // caller's per-disk array (`attach`), next to the data an event needs anyway: at large N
+  // each separate per-disk array costs one more cache miss per update.
+  struct Rec {
+    double t = std::numeric_limits<double>::infinity();
+    std::int32_t slot = -1;  // index in the heap, or -1
+    std::int32_t node = -1;  // live bucket/overflow node, or -1
+  };
+  // Disk i's record is at (char*)first + i * stride; must be called before build() and again
+  // whenever that array moves.
+  void attach(Rec* first, std::size_t stride) {
+    recs_ = reinterpret_cast<char*>(first);
+    stride_ = stride;
+  }
   // Builds the queue from times[0..n) (all >= now). Bucket width and count follow from the mean
   // time to the next event so that a bucket holds a few events: deterministic in the inputs.
   void build(const double* times, std::int32_t n, double now) {
     n_ = n;
-    d_.assign(n, Rec{});
-    for (std::int32_t i = 0; i < n; ++i) d_[i].t = times[i];
+    for (std::int32_t i = 0; i < n; ++i) rec(i) = Rec{times[i], -1, -1};
     heap_.clear();
-    nodes_.clear();
-    free_ = -1;
     double sum = 0.0;
     std::int64_t finite = 0;
     for (std::int32_t i = 0; i < n; ++i)
@@ -35,15 +47,15 @@ class CalendarQueue {
     dt_ = mean > 0.0 ? mean * kPerBucket / static_cast<double>(n) : 1.0;
     if (!(dt_ > 0.0) || !std::isfinite(dt_)) dt_ = 1.0;
     inv_dt_ = 1.0 / dt_;
-    const std::int64_t want = static_cast<std::int64_t>(kHorizon * n / kPerBucket) + 2;
-    nb_ = 16;
-    while (nb_ < want && nb_ < (std::int64_t{1} << 26)) nb_ <<= 1;
-    head_.assign(static_cast<std::size_t>(nb_), -1);
-    overflow_ = -1;
+    nb_ = std::max<std::int64_t>(16, static_cast<std::int64_t>(kHorizon * n / kPerBucket) + 2);
+    // Blocks [0, nb_) are the buckets, nb_ the overflow list, the rest spare chain blocks.
+    pool_.reserve(static_cast<std::size_t>(nb_ + 1 + nb_ / 4 + 64));
+    pool_.assign(static_cast<std::size_t>(nb_ + 1), Block{});
+    free_ = -1;
     cur_ = bucket_of(now);
     if (cur_ == kFar) cur_ = 0;
+    cur_slot_ = ((cur_ % nb_) + nb_) % nb_;
     cycle_end_ = cur_ + nb_;
-    nodes_.reserve(static_cast<std::size_t>(n) + 16);
     for (std::int32_t i = 0; i < n; ++i) insert(i);
     settle();
   }
@@ -53,42 +65,39 @@ class CalendarQueue {
   // Ids of the next few events of the current bucket (for prefetching); -1 if none.
   std::int32_t upcoming(std::size_t k) const { return k < heap_.size() ? heap_[k].id : -1; }
   std::int32_t size() const { return n_; }
-  double time_of(std::int32_t id) const { return d_[id].t; }
-  std::size_t bytes() const {
-    return d_.capacity() * sizeof(Rec) + head_.capacity() * sizeof(std::int32_t) +
-           heap_.capacity() * sizeof(HeapNode) + nodes_.capacity() * sizeof(ListNode);
-  }
+  // Starts loading the queue record of disk `id` (about to be updated).
+  void prefetch(std::int32_t id) const { __builtin_prefetch(&rec(id)); }
+  double time_of(std::int32_t id) const { return rec(id).t; }
+  std::size_t bytes() const { return pool_.capacity() * sizeof(Block) + heap_.capacity() * sizeof(HeapNode); }
 
   void update(std::int32_t id, double t) {
-    Rec& r = d_[id];
+    Rec& r = rec(id);
     if (r.slot >= 0) heap_erase(r.slot);
-    r.node = -1;  // a bucket node, if any, is now stale
+    r.node = -1;  // a bucket entry, if any, is now stale
     r.t = t;
     insert(id);
     settle();
   }
 
-  // Each disk is pending exactly once (heap or one live node), the heap is ordered and holds
+  // Each disk is pending exactly once (heap or one live entry), the heap is ordered and holds
   // the global minimum.
   bool consistent() const {
     std::vector<int> seen(n_, 0);
     double min_t = kInf;
-    for (std::int32_t i = 0; i < n_; ++i) min_t = std::fmin(min_t, d_[i].t);
+    for (std::int32_t i = 0; i < n_; ++i) min_t = std::fmin(min_t, rec(i).t);
     for (std::size_t k = 0; k < heap_.size(); ++k) {
       const HeapNode& h = heap_[k];
-      if (d_[h.id].slot != static_cast<std::int32_t>(k) || h.t != d_[h.id].t) return false;
+      if (rec(h.id).slot != static_cast<std::int32_t>(k) || h.t != rec(h.id).t) return false;
       if (k > 0 && less(h, heap_[(k - 1) / 2])) return false;
       ++seen[h.id];
     }
-    auto walk = [&](std::int32_t m) {
-      for (; m >= 0; m = nodes_[m].next)
-        if (d_[nodes_[m].id].node == m) ++seen[nodes_[m].id];
-    };
-    for (std::int64_t b = 0; b < nb_; ++b) walk(head_[b]);
-    walk(overflow_);
+    for (std::int64_t b = 0; b <= nb_; ++b)
+      for (std::int32_t k = static_cast<std::int32_t>(b); k >= 0; k = pool_[k].more)
+        for (std::int32_t s = 0; s < pool_[k].n; ++s)
+          if (rec(pool_[k].id[s]).node == code(k, s)) ++seen[pool_[k].id[s]];
     for (std::int32_t i = 0; i < n_; ++i) {
       if (seen[i] != 1) return false;
-      if ((d_[i].slot >= 0) == (d_[i].node >= 0)) return false;
+      if ((rec(i).slot >= 0) == (rec(i).node >= 0)) return false;
     }
     return top_time() == min_t;
   }
@@ -96,15 +105,23 @@ class CalendarQueue {
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr std::int64_t kFar = std::numeric_limits<std::int64_t>::max();
-  static constexpr double kPerBucket = 4.0, kHorizon = 8.0;
+  // ~8 live events per bucket: a bucket's entries fit one 64-byte block, the heap stays small.
+  static constexpr double kPerBucket = 8.0, kHorizon = 8.0;
+  static constexpr std::int32_t kSlots = 14;
   struct HeapNode { double t; std::int32_t id; };
-  struct ListNode { std::int32_t id, next; };
-  // Everything the queue keeps per disk, in one 16-byte record.
-  struct Rec {
-    double t = kInf;
-    std::int32_t slot = -1;  // index in the heap, or -1
-    std::int32_t node = -1;  // live bucket/overflow node, or -1
+  // A bucket is one cache line holding its disk ids inline (more ids: a chain of spare blocks).
+  // Filling or draining a bucket touches that line only, not one list node per entry.
+  struct alignas(64) Block {
+    std::int32_t n = 0;      // entries used
+    std::int32_t more = -1;  // next chain block, or -1
+    std::int32_t id[kSlots];
   };
+  static_assert(sizeof(Block) == 64, "a bucket block is one cache line");
+  static std::int32_t code(std::int32_t block, std::int32_t slot) { return block * 16 + slot; }
+  Rec& rec(std::int32_t id) { return *reinterpret_cast<Rec*>(recs_ + static_cast<std::size_t>(id) * stride_); }
+  const Rec& rec(std::int32_t id) const {
+    return *reinterpret_cast<const Rec*>(recs_ + static_cast<std::size_t>(id) * stride_);
+  }
   static bool less(const HeapNode& a, const HeapNode& b) { return a.t < b.t || (a.t == b.t && a.id < b.id); }
 
   std::int64_t bucket_of(double t) const {
@@ -113,33 +130,50 @@ class CalendarQueue {
     return static_cast<std::int64_t>(std::floor(q));
   }
 
-  std::int32_t new_node(std::int32_t id, std::int32_t next) {
-    std::int32_t m;
+  std::int32_t new_block(std::int32_t more) {
+    std::int32_t k;
     if (free_ >= 0) {
-      m = free_;
-      free_ = nodes_[m].next;
-      nodes_[m] = ListNode{id, next};
+      k = free_;
+      free_ = pool_[k].more;
     } else {
-      m = static_cast<std::int32_t>(nodes_.size());
-      nodes_.push_back(ListNode{id, next});
+      k = static_cast<std::int32_t>(pool_.size());
+      pool_.emplace_back();
     }
-    return m;
+    pool_[k].n = 0;
+    pool_[k].more = more;
+    return k;
   }
-  void free_node(std::int32_t m) {
-    nodes_[m].next = free_;
-    free_ = m;
+  void free_block(std::int32_t k) {
+    pool_[k].more = free_;
+    free_ = k;
   }
-  void list_push(std::int32_t& head, std::int32_t id) {
-    const std::int32_t m = new_node(id, head);
-    head = m;
-    d_[id].node = m;
+  // Appends id to the list headed by block h (the head block first, then its first chain block;
+  // a new chain block goes in front of the chain).
+  void push(std::int32_t h, std::int32_t id) {
+    std::int32_t k = h;
+    if (pool_[h].n == kSlots) {
+      k = pool_[h].more;
+      if (k < 0 || pool_[k].n == kSlots) {
+        k = new_block(k);
+        pool_[h].more = k;
+      }
+    }
+    const std::int32_t s = pool_[k].n++;
+    pool_[k].id[s] = id;
+    rec(id).node = code(k, s);
   }
 
   void insert(std::int32_t id) {
-    const std::int64_t k = bucket_of(d_[id].t);
-    if (k <= cur_) heap_push(id);
-    else if (k < cycle_end_) list_push(head_[k & (nb_ - 1)], id);
-    else list_push(overflow_, id);
+    const std::int64_t k = bucket_of(rec(id).t);
+    if (k <= cur_) {
+      heap_push(id);
+    } else if (k < cycle_end_) {
+      std::int64_t b = cur_slot_ + (k - cur_);
+      if (b >= nb_) b -= nb_;
+      push(static_cast<std::int32_t>(b), id);
+    } else {
+      push(static_cast<std::int32_t>(nb_), id);
+    }
   }
 
   // Make the heap hold the earliest events: advance through empty buckets, refill from overflow.
@@ -147,60 +181,84 @@ class CalendarQueue {
     while (heap_.empty()) {
       if (++cur_ >= cycle_end_) {
         cycle_end_ = cur_ + nb_;
+        cur_slot_ = ((cur_ % nb_) + nb_) % nb_;
         if (!refill_from_overflow()) return;
+      } else if (++cur_slot_ == nb_) {
+        cur_slot_ = 0;
       }
-      const std::int64_t b = cur_ & (nb_ - 1);
-      std::int32_t m = head_[b];
-      head_[b] = -1;
-      while (m >= 0) {
-        const std::int32_t nx = nodes_[m].next;
-        const std::int32_t id = nodes_[m].id;
-        if (d_[id].node == m) {  // live
-          d_[id].node = -1;
-          heap_push(id);
+      const std::int32_t h = static_cast<std::int32_t>(cur_slot_);
+      // The next bucket is the next cache line: the hardware prefetcher streams them.
+      for (std::int32_t k = h; k >= 0; k = pool_[k].more) {
+        const Block& bl = pool_[k];
+        // Request every entry's record first so that their misses overlap.
+        for (std::int32_t s = 0; s < bl.n; ++s) __builtin_prefetch(&rec(bl.id[s]));
+        for (std::int32_t s = 0; s < bl.n; ++s) {
+          const std::int32_t id = bl.id[s];
+          if (rec(id).node == code(k, s)) {  // live
+            rec(id).node = -1;
+            heap_push(id);
+          }
         }
-        free_node(m);
-        m = nx;
       }
+      for (std::int32_t k = pool_[h].more; k >= 0;) {
+        const std::int32_t nx = pool_[k].more;
+        free_block(k);
+        k = nx;
+      }
+      pool_[h].n = 0;
+      pool_[h].more = -1;
     }
   }
   // New cycle (all buckets are empty now): move overflow events inside the new horizon to
   // buckets; if there are none, jump to the earliest one. False if nothing finite is pending.
   bool refill_from_overflow() {
+    const std::int32_t ov = static_cast<std::int32_t>(nb_);
     std::int64_t kmin = kFar;
-    for (std::int32_t m = overflow_; m >= 0; m = nodes_[m].next)
-      if (d_[nodes_[m].id].node == m) kmin = std::min(kmin, bucket_of(d_[nodes_[m].id].t));
-    if (kmin == kFar) { --cur_; cycle_end_ = cur_ + 1; return false; }
-    if (kmin > cur_) { cur_ = kmin; cycle_end_ = cur_ + nb_; }
-    std::int32_t m = overflow_;
-    overflow_ = -1;
-    while (m >= 0) {
-      const std::int32_t nx = nodes_[m].next;
-      const std::int32_t id = nodes_[m].id;
-      if (d_[id].node == m) {
-        d_[id].node = -1;
-        insert(id);
+    for (std::int32_t k = ov; k >= 0; k = pool_[k].more)
+      for (std::int32_t s = 0; s < pool_[k].n; ++s) {
+        const std::int32_t id = pool_[k].id[s];
+        if (rec(id).node == code(k, s)) kmin = std::min(kmin, bucket_of(rec(id).t));
       }
-      free_node(m);
-      m = nx;
+    if (kmin == kFar) { --cur_; cycle_end_ = cur_ + 1; cur_slot_ = ((cur_ % nb_) + nb_) % nb_; return false; }
+    if (kmin > cur_) { cur_ = kmin; cycle_end_ = cur_ + nb_; cur_slot_ = ((cur_ % nb_) + nb_) % nb_; }
+    // Detach the overflow list (re-inserting may push to a fresh one), then re-insert its
+    // live entries; each block is copied before its storage can be reused.
+    Block head = pool_[ov];
+    pool_[ov].n = 0;
+    pool_[ov].more = -1;
+    std::int32_t k = ov;
+    Block bl = head;
+    for (;;) {
+      for (std::int32_t s = 0; s < bl.n; ++s) {
+        const std::int32_t id = bl.id[s];
+        if (rec(id).node == code(k, s)) {
+          rec(id).node = -1;
+          insert(id);
+        }
+      }
+      const std::int32_t nx = bl.more;
+      if (k != ov) free_block(k);
+      if (nx < 0) break;
+      k = nx;
+      bl = pool_[k];
     }
     return true;
   }
 
-  void heap_place(std::size_t k, const HeapNode& nd) { heap_[k] = nd; d_[nd.id].slot = static_cast<std::int32_t>(k); }
+  void heap_place(std::size_t k, const HeapNode& nd) { heap_[k] = nd; rec(nd.id).slot = static_cast<std::int32_t>(k); }
   void heap_push(std::int32_t id) {
-    heap_.push_back(HeapNode{d_[id].t, id});
+    heap_.push_back(HeapNode{rec(id).t, id});
     sift_up(heap_.size() - 1);
   }
   void heap_erase(std::int32_t k) {
     const HeapNode gone = heap_[k];
     const HeapNode last = heap_.back();
     heap_.pop_back();
-    d_[gone.id].slot = -1;
+    rec(gone.id).slot = -1;
     if (static_cast<std::size_t>(k) == heap_.size()) return;
     heap_place(k, last);
     sift_up(k);
-    sift_down(d_[last.id].slot);
+    sift_down(rec(last.id).slot);
   }
   void sift_up(std::size_t k) {
     const HeapNode nd = heap_[k];
@@ -230,11 +288,11 @@ class CalendarQueue {
   using Vec = std::vector<T, HugeAlloc<T>>;
   std::int32_t n_ = 0;
   double dt_ = 1.0, inv_dt_ = 1.0;
-  std::int64_t nb_ = 16, cur_ = 0, cycle_end_ = 16;
-  Vec<Rec> d_;
-  Vec<std::int32_t> head_;
-  Vec<ListNode> nodes_;
-  std::int32_t free_ = -1, overflow_ = -1;
+  std::int64_t nb_ = 16, cur_ = 0, cur_slot_ = 0, cycle_end_ = 16;
+  char* recs_ = nullptr;
+  std::size_t stride_ = sizeof(Rec);
+  Vec<Block> pool_;
+  std::int32_t free_ = -1;
   std::vector<HeapNode> heap_;
 };
 

@@ -78,6 +78,11 @@ class Engine {
   Engine(const EngineConfig& cfg, const std::vector<double>& x, const std::vector<double>& y,
          const std::vector<double>& vx, const std::vector<double>& vy,
          const std::vector<double>& r);
+  // The event queue points into plans_: a copy would share it; a move keeps the buffer.
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+  Engine(Engine&&) = default;
+  Engine& operator=(Engine&&) = default;
 
   // Runs all events with time <= t and sets the clock to t. With sync (the default) every disk
   // is then advanced to t and the queue rebuilt: a restart point. Without, disks keep their
@@ -119,7 +124,7 @@ class Engine {
   std::vector<std::string> check_invariants(double tol) const;
 
  private:
-  struct Plan {
+  struct alignas(64) Plan {
     double t_pair = kNever, t_cross = kNever, t_wall = kNever;
     double last_collision = -kNever;  // TC model: time of this disk's previous collision
     std::int32_t partner = -1;
@@ -127,7 +132,13 @@ class Engine {
     std::uint8_t cross_dir = 0;  // 0:+x 1:-x 2:+y 3:-y
     EventKind wall_kind = EventKind::None;
     EventKind next = EventKind::None;
+#ifndef VIBROBED_BINARY_HEAP
+    CalendarQueue::Rec queue;  // the event queue's record of this disk: same cache line
+#endif
   };
+#ifndef VIBROBED_BINARY_HEAP
+  static_assert(sizeof(Plan) == 64, "a plan with its queue record is one cache line");
+#endif
 
   // tol: relative slack for contacts (0 for user input; round-off slack for saved states).
   void validate_and_build(const std::vector<double>& x, const std::vector<double>& y,

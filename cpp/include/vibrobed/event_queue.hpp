@@ -28,6 +28,7 @@ class EventQueue {
   std::int32_t top_id() const { return heap_[0].id; }
   std::int32_t upcoming(std::int32_t k) const { return k < size_ ? heap_[k].id : -1; }
   std::int32_t size() const { return size_; }
+  void prefetch(std::int32_t id) const { __builtin_prefetch(&slot_[id]); }
   double time_of(std::int32_t id) const { return heap_[slot_[id]].t; }
   std::size_t bytes() const { return heap_.capacity() * sizeof(Node) + slot_.capacity() * sizeof(std::int32_t); }
 
