@@ -1,12 +1,14 @@
 #pragma once
 // Paul's event queue (J. Comput. Phys. 221, 615, 2007), one pending event per disk:
 // near-future events sit in a small indexed binary heap (the current time bucket), later ones in
-// singly linked time buckets of width dt (sorted only when their turn comes), events beyond the
-// calendar's horizon in an overflow list. Bucket entries are deleted lazily: a disk's update only
-// marks its old bucket node stale (the node is dropped when its bucket is reached), so an update
-// touches the disk's own record and one bucket head, not its list neighbours. Insert/delete are
-// O(1), pop is O(log k) for the few events k of one bucket: the cost per event does not grow
-// with N (a binary heap's does). The pop order is (time, disk index): deterministic.
+// time buckets of width dt (sorted only when their turn comes), events beyond the calendar's
+// horizon in an overflow list. A bucket is one 64-byte block of disk ids (spare blocks chained
+// when it overflows), so filling or draining it touches one cache line, and buckets are drained
+// in memory order. Entries are deleted lazily: an update only marks the disk's old entry stale
+// (it is dropped when its bucket is drained). The per-disk queue record lives in the caller's
+// per-disk array (attach), so no extra cache line per disk. Insert/delete are O(1), pop is
+// O(log k) for the few events k of one bucket: the cost per event does not grow with N (a binary
+// heap's does). The pop order is (time, disk index): deterministic.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -106,7 +108,8 @@ class CalendarQueue {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr std::int64_t kFar = std::numeric_limits<std::int64_t>::max();
   // ~8 live events per bucket: a bucket's entries fit one 64-byte block, the heap stays small.
-  static constexpr double kPerBucket = 8.0, kHorizon = 8.0;
+  // Horizon 4 mean event times (8 was not faster and takes twice the bucket memory).
+  static constexpr double kPerBucket = 8.0, kHorizon = 4.0;
   static constexpr std::int32_t kSlots = 14;
   struct HeapNode { double t; std::int32_t id; };
   // A bucket is one cache line holding its disk ids inline (more ids: a chain of spare blocks).
