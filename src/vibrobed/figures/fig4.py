@@ -30,6 +30,22 @@ STYLES = {
 }
 
 
+def plot_set_points(ax, sim, labels=None, markers=None) -> None:
+    """Simulation points (x, Cpp with optional errors), one colour per McNamara-Luding set.
+
+    sim: columns 'x', 'Cpp', optional 'x_err', 'Cpp_err' and 'set' (without 'set': one group).
+    labels: the sets to draw (default: every set present); markers: set -> marker."""
+    sets = np.asarray(sim["set"]) if "set" in sim else None
+    groups = [None] if sets is None else (labels if labels is not None else np.unique(sets))
+    for label in groups:
+        pick = (lambda c: np.asarray(sim[c])[sets == label]) if sets is not None else (lambda c: sim[c])
+        pts = {c: pick(c) for c in ("x", "Cpp", "x_err", "Cpp_err") if c in sim}
+        kw = {"fmt": markers.get(label, "o")} if markers is not None else {}
+        plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err",
+                    color=STYLES.get(label, {}).get("color", "k"),
+                    label=f"simulation {label}" if label else "simulation", **kw)
+
+
 @styled
 def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth", n: int = 200, table=None):
     """Cpp(x) curves of the dense theory; `table` may pass a precomputed family().
@@ -46,13 +62,7 @@ def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth",
     ax.text(0.45, math.sqrt(math.pi / 2) * (1 + e0) + 0.03, r"low density: $\sqrt{\pi/2}\,(1+e)$, $e$=0.95",
             fontsize=7, color="0.4")
     if sim is not None:
-        sets = np.asarray(sim["set"]) if "set" in sim else None
-        for label in (np.unique(sets) if sets is not None else [None]):
-            pick = (lambda c: np.asarray(sim[c])[sets == label]) if sets is not None else (lambda c: sim[c])
-            pts = {c: pick(c) for c in ("x", "Cpp", "x_err", "Cpp_err") if c in sim}
-            color = STYLES.get(label, {}).get("color", "k")
-            plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err", color=color,
-                        label=f"simulation {label}" if label else "simulation")
+        plot_set_points(ax, sim)
     ax.set_xscale("log")
     ax.set_xlim(0.4, 700)
     ax.set_ylim(0.0, 3.0)

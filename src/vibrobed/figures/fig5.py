@@ -14,8 +14,8 @@ import numpy as np
 
 from vibrobed.theory import MCNAMARA_LUDING_SETS, family
 
-from ._common import footnote, new_figure, plot_points, styled
-from .fig4 import LABELS, STYLES
+from ._common import footnote, new_figure, styled
+from .fig4 import LABELS, STYLES, plot_set_points
 
 ALWAYS = ("central", "N+", "N-")
 MARKERS = {"central": "o", "N+": "s", "N-": "D", "g+": "^", "g-": "v", "e+": "P", "e-": "X"}
@@ -39,12 +39,8 @@ def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth",
         ax.plot(d["x"], d["Cpp"], label=text, **style)
     e0 = MCNAMARA_LUDING_SETS["central"]["e"]
     ax.axhline(math.sqrt(math.pi / 2) * (1 + e0), color="0.55", lw=0.9, ls=":")
-    for label in sets_with_points:
-        pick = np.asarray(sim["set"]) == label
-        pts = {c: np.asarray(sim[c])[pick] for c in ("x", "Cpp", "x_err", "Cpp_err") if c in sim}
-        plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err",
-                    color=STYLES.get(label, {}).get("color", "k"), fmt=MARKERS.get(label, "o"),
-                    label=f"simulation {label}")
+    if sets_with_points:
+        plot_set_points(ax, sim, labels=sets_with_points, markers=MARKERS)
     ax.set_xscale("log")
     ax.set_xlim(0.4, 700)
     ax.set_ylim(1.0, 3.0)
