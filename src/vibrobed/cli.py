@@ -46,10 +46,8 @@ _THEORY_ROWS = [
 
 def _theory_config(path):
     """Parameters from a TOML file: a [theory] table, or a simulation config ([system], [physics], [drive])."""
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10
-        raise click.ClickException("reading --config needs Python >= 3.11 (tomllib)") from None
+    import tomllib
+
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)

@@ -447,14 +447,19 @@ class H5MDReader:
         part = self._f["particles/all"]
         time = float(part["position/time"][i])
         floor = None
-        if "floor_y" in self._f["observables"]:
-            g = self._f["observables/floor_y"]
-            k = _length(g)
-            t = g["time"][:k]
+        t = self._floor_times()
+        if t is not None:
             j = int(np.searchsorted(t, time))
-            if j < k and t[j] == time:
-                floor = float(g["value"][j])
+            if j < t.size and t[j] == time:
+                floor = float(self._f["observables/floor_y/value"][j])
         return Frame(i, int(part["position/step"][i]), time, part["position/value"][i], part["velocity/value"][i], floor)
+
+    def _floor_times(self):
+        # read once per reader: frame() is called for every frame of a movie or an export
+        if not hasattr(self, "_floor_t"):
+            g = self._f["observables"].get("floor_y")
+            self._floor_t = None if g is None else g["time"][: _length(g)]
+        return self._floor_t
 
     # observables
     def observable_names(self) -> list[str]:
