@@ -34,6 +34,16 @@ OutArray<T> new_array(std::size_t rows, std::size_t cols, T** data) {
   return OutArray<T>(p, 2, shape, owner);
 }
 
+// An (n, 2) copy of a per-disk pair of arrays (positions or velocities) in original disk order.
+OutArray<double> pairs_array(const Engine& e, void (Engine::*get)(double*, double*) const) {
+  double* p;
+  auto out = new_array<double>(e.size(), 2, &p);
+  std::vector<double> a(e.size()), b(e.size());
+  (e.*get)(a.data(), b.data());
+  for (int i = 0; i < e.size(); ++i) { p[2 * i] = a[i]; p[2 * i + 1] = b[i]; }
+  return out;
+}
+
 std::vector<double> to_vector(const InArray& a) {
   return std::vector<double>(a.data(), a.data() + a.shape(0));
 }
@@ -114,24 +124,10 @@ void export_engine(nb::module_& m) {
       .def_prop_ro("cells", [](const Engine& e) { return std::make_tuple(e.cells_x(), e.cells_y()); })
       .def_prop_ro("bytes", &Engine::bytes)
       .def_prop_ro("floor_height", &Engine::floor_height)
-      .def("positions",
-           [](const Engine& e) {
-             double* p;
-             auto out = new_array<double>(e.size(), 2, &p);
-             std::vector<double> x(e.size()), y(e.size());
-             e.positions(x.data(), y.data());
-             for (int i = 0; i < e.size(); ++i) { p[2 * i] = x[i]; p[2 * i + 1] = y[i]; }
-             return out;
-           }, "Copy of the positions at the current time, shape (n, 2).")
-      .def("velocities",
-           [](const Engine& e) {
-             double* p;
-             auto out = new_array<double>(e.size(), 2, &p);
-             std::vector<double> x(e.size()), y(e.size());
-             e.velocities(x.data(), y.data());
-             for (int i = 0; i < e.size(); ++i) { p[2 * i] = x[i]; p[2 * i + 1] = y[i]; }
-             return out;
-           }, "Copy of the velocities at the current time, shape (n, 2).")
+      .def("positions", [](const Engine& e) { return pairs_array(e, &Engine::positions); },
+           "Copy of the positions at the current time, shape (n, 2).")
+      .def("velocities", [](const Engine& e) { return pairs_array(e, &Engine::velocities); },
+           "Copy of the velocities at the current time, shape (n, 2).")
       .def("radii",
            [](const Engine& e) {
              double* p;
