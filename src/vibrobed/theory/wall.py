@@ -76,46 +76,34 @@ def dissipation_integral(closure: Closure, nu0, order: int = quadrature.DEFAULT_
 
 def log_balance(closure: Closure, mechanism: str, nu, order: int = quadrature.DEFAULT_ORDER):
     """(ln Phi or ln Psi, its derivative with respect to ln nu) at area fractions nu (vectorised;
-    Python floats for a float nu)."""
+    Python floats for a float nu, through math rather than numpy: the fast scalar path of solve)."""
     if type(nu) is float:
-        return _log_balance_scalar(closure, mechanism, nu, order)
-    nu = np.asarray(nu, dtype=float)
+        return _log_balance(closure, mechanism, nu, order, math.log, math.sqrt, float)
+    return _log_balance(closure, mechanism, np.asarray(nu, dtype=float), order, np.log, np.sqrt, _same)
+
+
+def _same(x):
+    return x
+
+
+def _log_balance(closure: Closure, mechanism: str, nu, order: int, log, sqrt, as_value):
     st = closure.state(nu)
     if mechanism == COLLISIONAL:
-        ID = dissipation_integral(closure, nu, order)
-        val = np.log(st.g0 * nu * st.f * st.f / ID)
+        ID = as_value(dissipation_integral(closure, nu, order))
+        val = log(st.g0 * nu * st.f * st.f / ID)
         dval = nu * (st.dg0 / st.g0 + 2.0 * st.df / st.f - st.g0 * nu * st.df / ID) + 1.0
     elif mechanism == DRAG:
-        val = np.log(st.g0 * nu * np.sqrt(st.f))
+        val = log(st.g0 * nu * sqrt(st.f))
         dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
     elif mechanism == RISING_FLOOR:
-        ID = dissipation_integral(closure, nu, order)
-        val = 2.5 * np.log(st.f) - np.log(ID)
+        ID = as_value(dissipation_integral(closure, nu, order))
+        val = 2.5 * log(st.f) - log(ID)
         dval = nu * st.df * (2.5 / st.f - st.g0 * nu / ID)
     elif mechanism == PRESSURE:
-        val = np.log(st.f)
+        val = log(st.f)
         dval = nu * st.df / st.f
     else:  # pragma: no cover - internal
         raise ValueError(mechanism)
-    return val, dval
-
-
-def _log_balance_scalar(closure: Closure, mechanism: str, nu: float, order: int):
-    st = closure.state(nu)
-    if mechanism == COLLISIONAL:
-        ID = float(dissipation_integral(closure, nu, order))
-        val = math.log(st.g0 * nu * st.f * st.f / ID)
-        dval = nu * (st.dg0 / st.g0 + 2.0 * st.df / st.f - st.g0 * nu * st.df / ID) + 1.0
-    elif mechanism == DRAG:
-        val = math.log(st.g0 * nu * math.sqrt(st.f))
-        dval = nu * (st.dg0 / st.g0 + 0.5 * st.df / st.f) + 1.0
-    elif mechanism == RISING_FLOOR:
-        ID = float(dissipation_integral(closure, nu, order))
-        val = 2.5 * math.log(st.f) - math.log(ID)
-        dval = nu * st.df * (2.5 / st.f - st.g0 * nu / ID)
-    else:
-        val = math.log(st.f)
-        dval = nu * st.df / st.f
     return val, dval
 
 
@@ -294,7 +282,7 @@ def _wall_area_fraction_scalar(closure: Closure, mechanism: str, K: float, order
     y = min(max(y, lo), hi)
     s_target = math.sqrt(max(val_top - lnK, 0.0)) if fold is not None else 0.0
     for _ in range(maxiter):
-        v, dv = _log_balance_scalar(closure, mechanism, math.exp(y), order)
+        v, dv = log_balance(closure, mechanism, math.exp(y), order)
         if fold is None:
             F, dF = v - lnK, dv
         else:
