@@ -188,7 +188,7 @@ void Engine::rebuild_cells() {
 void Engine::sort_by_cell() {
   const std::size_t cells = head_.size();
   std::vector<std::int32_t> start(cells + 1, 0), slot_of_id(n_);
-  std::vector<int> cell_of(n_);
+  std::vector<std::int32_t> cell_of(n_);
   for (std::int32_t k = 0; k < n_; ++k) {
     const Disk& d = disks_[k];
     cell_of[k] = cell_index(cell_x_of(d.x), cell_y_of(d.y));
@@ -196,19 +196,36 @@ void Engine::sort_by_cell() {
     slot_of_id[id_[k]] = k;
   }
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  std::vector<Disk, HugeAlloc<Disk>> disks(n_);
-  std::vector<Plan, HugeAlloc<Plan>> plans(n_);
-  std::vector<std::int32_t> ids(n_);
+  // dst[k]: new slot of the disk at slot k. Applied in place, cycle by cycle: allocating fresh
+  // copies of the disk and plan arrays made the kernel zero ~130 MB of pages per sync at N = 1e6.
+  std::vector<std::int32_t>& dst = cell_of;
+  std::vector<double> last(n_);
   for (std::int32_t id = 0; id < n_; ++id) {
     const std::int32_t k = slot_of_id[id];
-    const std::int32_t dst = start[cell_of[k]]++;
-    disks[dst] = disks_[k];
-    plans[dst].last_collision = plans_[k].last_collision;  // the rest is re-predicted
-    ids[dst] = id;
+    dst[k] = start[cell_of[k]]++;
+    last[dst[k]] = plans_[k].last_collision;
   }
-  disks_.swap(disks);
-  plans_.swap(plans);
-  id_.swap(ids);
+  for (std::int32_t k = 0; k < n_; ++k) {
+    // Follow the cycle through k; a visited slot is marked by dst = -1.
+    if (dst[k] < 0) continue;
+    Disk carry = disks_[k];
+    std::int32_t carry_id = id_[k];
+    std::int32_t p = dst[k];
+    dst[k] = -1;
+    while (p != k) {
+      std::swap(carry, disks_[p]);
+      std::swap(carry_id, id_[p]);
+      const std::int32_t next = dst[p];
+      dst[p] = -1;
+      p = next;
+    }
+    disks_[k] = carry;
+    id_[k] = carry_id;
+  }
+  for (std::int32_t k = 0; k < n_; ++k) {
+    plans_[k] = Plan{};  // re-predicted after the sort; only the TC clock carries over
+    plans_[k].last_collision = last[k];
+  }
 }
 
 void Engine::synchronize() {

@@ -62,6 +62,19 @@ def test_invariants_hold_across_the_fluid_range(phi):
     assert c["pair"] == 30_000
 
 
+@pytest.mark.parametrize("phi,e", [(0.05, 1.0), (0.3, 0.9), (0.65, 1.0)])
+def test_event_queue_stays_consistent_between_synchronisations(phi, e):
+    # Without sync the queue is never rebuilt: it then holds lazily deleted entries, buckets
+    # whose 14 inline slots overflowed into chain blocks (about 2% of buckets at 8 events per
+    # bucket) and the overflow list beyond the horizon. Each disk must still be pending exactly
+    # once and the heap must hold the earliest event (check_invariants checks the queue).
+    sim = box(n=2000, phi=phi, e=e, tc=1e-6 if e < 1.0 else 0.0)
+    for _ in range(12):
+        sim.run(until=sim.time + 0.3, sync=False)
+        assert sim.check_invariants(1e-10) == []
+    assert sim.counters()["events"] > 5 * 2000  # the calendar went through ~1000 buckets
+
+
 def test_elastic_ten_million_collisions_conserve_energy_and_momentum():
     sim = box(n=1000, phi=0.5, seed=3)
     e0, p0 = sim.kinetic_energy(), np.array(sim.momentum())

@@ -3,8 +3,9 @@
 // near-future events sit in a small indexed binary heap (the current time bucket), later ones in
 // time buckets of width dt (sorted only when their turn comes), events beyond the calendar's
 // horizon in an overflow list. A bucket is one 64-byte block of disk ids (spare blocks chained
-// when it overflows), so filling or draining it touches one cache line, and buckets are drained
-// in memory order. Entries are deleted lazily: an update only marks the disk's old entry stale
+// when it overflows) with its fill count in a separate byte array that stays cached, so filling
+// a bucket only stores into its line and draining it touches that line; buckets are drained in
+// memory order. Entries are deleted lazily: an update only marks the disk's old entry stale
 // (it is dropped when its bucket is drained). The per-disk queue record lives in the caller's
 // per-disk array (attach), so no extra cache line per disk. Insert/delete are O(1), pop is
 // O(log k) for the few events k of one bucket: the cost per event does not grow with N (a binary
@@ -53,6 +54,7 @@ class CalendarQueue {
     // Blocks [0, nb_) are the buckets, nb_ the overflow list, the rest spare chain blocks.
     pool_.reserve(static_cast<std::size_t>(nb_ + 1 + nb_ / 4 + 64));
     pool_.assign(static_cast<std::size_t>(nb_ + 1), Block{});
+    fill_.assign(static_cast<std::size_t>(nb_ + 1), 0);
     free_ = -1;
     cur_ = bucket_of(now);
     if (cur_ == kFar) cur_ = 0;
@@ -70,7 +72,9 @@ class CalendarQueue {
   // Starts loading the queue record of disk `id` (about to be updated).
   void prefetch(std::int32_t id) const { __builtin_prefetch(&rec(id)); }
   double time_of(std::int32_t id) const { return rec(id).t; }
-  std::size_t bytes() const { return pool_.capacity() * sizeof(Block) + heap_.capacity() * sizeof(HeapNode); }
+  std::size_t bytes() const {
+    return pool_.capacity() * sizeof(Block) + fill_.capacity() + heap_.capacity() * sizeof(HeapNode);
+  }
 
   void update(std::int32_t id, double t) {
     Rec& r = rec(id);
@@ -95,7 +99,7 @@ class CalendarQueue {
     }
     for (std::int64_t b = 0; b <= nb_; ++b)
       for (std::int32_t k = static_cast<std::int32_t>(b); k >= 0; k = pool_[k].more)
-        for (std::int32_t s = 0; s < pool_[k].n; ++s)
+        for (std::int32_t s = 0; s < used(k); ++s)
           if (rec(pool_[k].id[s]).node == code(k, s)) ++seen[pool_[k].id[s]];
     for (std::int32_t i = 0; i < n_; ++i) {
       if (seen[i] != 1) return false;
@@ -115,11 +119,14 @@ class CalendarQueue {
   // A bucket is one cache line holding its disk ids inline (more ids: a chain of spare blocks).
   // Filling or draining a bucket touches that line only, not one list node per entry.
   struct alignas(64) Block {
-    std::int32_t n = 0;      // entries used
+    std::int32_t n = 0;      // entries used (chain blocks only; a bucket's own block: fill_)
     std::int32_t more = -1;  // next chain block, or -1
     std::int32_t id[kSlots];
   };
   static_assert(sizeof(Block) == 64, "a bucket block is one cache line");
+  // Entries used in block k: the buckets' counts are kept apart (fill_, N/2 bytes, stays in
+  // cache), so an insert into a random bucket only stores into its line and never waits for it.
+  std::int32_t used(std::int32_t k) const { return k <= nb_ ? fill_[k] : pool_[k].n; }
   static std::int32_t code(std::int32_t block, std::int32_t slot) { return block * 16 + slot; }
   Rec& rec(std::int32_t id) { return *reinterpret_cast<Rec*>(recs_ + static_cast<std::size_t>(id) * stride_); }
   const Rec& rec(std::int32_t id) const {
@@ -153,13 +160,16 @@ class CalendarQueue {
   // Appends id to the list headed by block h (the head block first, then its first chain block;
   // a new chain block goes in front of the chain).
   void push(std::int32_t h, std::int32_t id) {
-    std::int32_t k = h;
-    if (pool_[h].n == kSlots) {
-      k = pool_[h].more;
-      if (k < 0 || pool_[k].n == kSlots) {
-        k = new_block(k);
-        pool_[h].more = k;
-      }
+    if (fill_[h] < kSlots) {
+      const std::int32_t s = fill_[h]++;
+      pool_[h].id[s] = id;
+      rec(id).node = code(h, s);
+      return;
+    }
+    std::int32_t k = pool_[h].more;
+    if (k < 0 || pool_[k].n == kSlots) {
+      k = new_block(k);
+      pool_[h].more = k;
     }
     const std::int32_t s = pool_[k].n++;
     pool_[k].id[s] = id;
@@ -193,9 +203,10 @@ class CalendarQueue {
       // The next bucket is the next cache line: the hardware prefetcher streams them.
       for (std::int32_t k = h; k >= 0; k = pool_[k].more) {
         const Block& bl = pool_[k];
+        const std::int32_t used_k = used(k);
         // Request every entry's record first so that their misses overlap.
-        for (std::int32_t s = 0; s < bl.n; ++s) __builtin_prefetch(&rec(bl.id[s]));
-        for (std::int32_t s = 0; s < bl.n; ++s) {
+        for (std::int32_t s = 0; s < used_k; ++s) __builtin_prefetch(&rec(bl.id[s]));
+        for (std::int32_t s = 0; s < used_k; ++s) {
           const std::int32_t id = bl.id[s];
           if (rec(id).node == code(k, s)) {  // live
             rec(id).node = -1;
@@ -208,7 +219,7 @@ class CalendarQueue {
         free_block(k);
         k = nx;
       }
-      pool_[h].n = 0;
+      fill_[h] = 0;
       pool_[h].more = -1;
     }
   }
@@ -218,7 +229,7 @@ class CalendarQueue {
     const std::int32_t ov = static_cast<std::int32_t>(nb_);
     std::int64_t kmin = kFar;
     for (std::int32_t k = ov; k >= 0; k = pool_[k].more)
-      for (std::int32_t s = 0; s < pool_[k].n; ++s) {
+      for (std::int32_t s = 0; s < used(k); ++s) {
         const std::int32_t id = pool_[k].id[s];
         if (rec(id).node == code(k, s)) kmin = std::min(kmin, bucket_of(rec(id).t));
       }
@@ -226,13 +237,13 @@ class CalendarQueue {
     if (kmin > cur_) { cur_ = kmin; cycle_end_ = cur_ + nb_; cur_slot_ = ((cur_ % nb_) + nb_) % nb_; }
     // Detach the overflow list (re-inserting may push to a fresh one), then re-insert its
     // live entries; each block is copied before its storage can be reused.
-    Block head = pool_[ov];
-    pool_[ov].n = 0;
+    Block bl = pool_[ov];
+    std::int32_t bl_n = fill_[ov];
+    fill_[ov] = 0;
     pool_[ov].more = -1;
     std::int32_t k = ov;
-    Block bl = head;
     for (;;) {
-      for (std::int32_t s = 0; s < bl.n; ++s) {
+      for (std::int32_t s = 0; s < bl_n; ++s) {
         const std::int32_t id = bl.id[s];
         if (rec(id).node == code(k, s)) {
           rec(id).node = -1;
@@ -244,6 +255,7 @@ class CalendarQueue {
       if (nx < 0) break;
       k = nx;
       bl = pool_[k];
+      bl_n = bl.n;
     }
     return true;
   }
@@ -295,6 +307,7 @@ class CalendarQueue {
   char* recs_ = nullptr;
   std::size_t stride_ = sizeof(Rec);
   Vec<Block> pool_;
+  std::vector<std::uint8_t> fill_;  // entries used in each bucket's own block (<= kSlots)
   std::int32_t free_ = -1;
   std::vector<HeapNode> heap_;
 };
