@@ -198,6 +198,7 @@ void Engine::sort_by_cell() {
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   // dst[k]: new slot of the disk at slot k. Applied in place, cycle by cycle: allocating fresh
   // copies of the disk and plan arrays made the kernel zero ~130 MB of pages per sync at N = 1e6.
+  // (dst reuses cell_of's storage: slot k's cell is read just before dst[k] is written.)
   std::vector<std::int32_t>& dst = cell_of;
   std::vector<double> last(n_);
   for (std::int32_t id = 0; id < n_; ++id) {
