@@ -101,6 +101,19 @@ def test_plan_validation_names_the_field():
         reproduce("/nonexistent-never-created", plan="huge")
 
 
+def test_full_plan_beds_are_wide_enough():
+    # Only the N = 16 set needs more than ml_disks to reach the full plan's 240 sigma.
+    full = PLANS["full"]
+    beds = [p for p in plan_points(full) if p.name.startswith("fig5/")]
+    assert beds
+    for p in beds:
+        n, width = p.config["system"]["n_disks"], p.config["system"]["width"]
+        assert width >= full.ml_min_width and n >= full.ml_disks
+        assert n == (3840 if p.name.startswith("fig5/N+/") else full.ml_disks)
+    with pytest.raises(ValueError, match="ml_min_width"):
+        Plan("x", ml_min_width=-1.0)
+
+
 def test_cli_flags(tmp_path):
     runner = CliRunner()
     r = runner.invoke(main, ["reproduce", "-o", str(tmp_path / "t"), "--theory-only"])

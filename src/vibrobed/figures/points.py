@@ -28,7 +28,7 @@ import pandas as pd
 from vibrobed.sweep import Point
 from vibrobed.theory import MCNAMARA_LUDING_SETS, solve
 
-__all__ = ["Plan", "PLANS", "plan_points", "relaxation_time", "profile_points", "mcnamara_luding_points",
+__all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points", "mcnamara_luding_points",
            "profile_comparison", "THEORY_ONLY"]
 
 #: figures without simulation points, and why
@@ -50,6 +50,9 @@ class Plan:
     fig1_disks: int = 300
     fig1_tau: float = 300.0
     ml_disks: int = 320  # disks per McNamara-Luding bed (width n/N)
+    # ... or more, so that every bed is at least this wide (sigma): narrow beds of many layers
+    # are biased (N = 16, width 60: Cpp 4-5% off, T up to 10%, against widths 240 and 960)
+    ml_min_width: float = 0.0
     ml_tau: float = 150.0
     # (set, target dense-theory x values): the central set densely, variants at a few x
     ml: tuple = (("central", (2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0)),
@@ -66,6 +69,8 @@ class Plan:
         for name in ("profile_tau", "fig1_tau", "ml_tau", "equilibrate_tau", "samples_per_tau"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: must be > 0, got {getattr(self, name)}")
+        if not (math.isfinite(self.ml_min_width) and self.ml_min_width >= 0):
+            raise ValueError(f"ml_min_width: must be a finite width >= 0, got {self.ml_min_width}")
         unknown = [s for s, _ in self.ml if s not in MCNAMARA_LUDING_SETS]
         if unknown:
             raise ValueError(f"ml: unknown sets {unknown}; known {list(MCNAMARA_LUDING_SETS)}")
@@ -77,9 +82,10 @@ PLANS = {
                   ml_tau=15.0, ml=(("central", (4.0, 40.0)),), equilibrate_tau=5.0, samples_per_tau=2.0),
     # about a minute or two on two cores: every set, the central one at eight x
     "quick": Plan("quick"),
-    # publication statistics: 3-5x wider beds, 4-7x longer windows, all seven sets at ten x each
+    # publication statistics: 3-5x wider beds (N+ 12x: 240 sigma), 4-7x longer windows, all seven
+    # sets at ten x each
     "full": Plan("full", profile_disks=1500, profile_tau=4000.0, fig1_disks=1500, fig1_tau=2000.0, ml_disks=960,
-                 ml_tau=600.0, ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
+                 ml_min_width=240.0, ml_tau=600.0, ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
                                         for label in MCNAMARA_LUDING_SETS)),
 }
 
@@ -127,6 +133,11 @@ def ml_point_name(label: str, x: float) -> str:
     return f"fig5/{label}/x={x:g}"
 
 
+def ml_bed_disks(plan: Plan, N: float) -> int:
+    """Disks in a McNamara-Luding bed of N disks per unit width: ml_disks, or enough for ml_min_width."""
+    return max(plan.ml_disks, math.ceil(N * plan.ml_min_width))
+
+
 def plan_points(plan: Plan, table: pd.DataFrame | None = None) -> list[Point]:
     """The sweep points of a plan; `table` is theory.family() (computed when not given)."""
     from . import fig1, fig2
@@ -146,7 +157,7 @@ def plan_points(plan: Plan, table: pd.DataFrame | None = None) -> list[Point]:
                 continue  # below the coldest admissible bed of this set
             th = solve(p["N"], p["g"], p["e"], U0, sigma=p["sigma"])
             tau = relaxation_time(th.T0, p["N"], p["g"], p["e"])
-            cfg = _bed(plan.ml_disks, p["N"], p["g"], p["e"], U0, th.T0, tau, plan.ml_tau, plan)
+            cfg = _bed(ml_bed_disks(plan, p["N"]), p["N"], p["g"], p["e"], U0, th.T0, tau, plan.ml_tau, plan)
             pts.append(Point(ml_point_name(label, x), cfg, {"profiles": False}))
     return pts
 
