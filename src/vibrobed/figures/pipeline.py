@@ -141,7 +141,7 @@ def _fig5_note(ctx: Context) -> str | None:
         return "Theory only (reproduce --theory-only): no simulation points."
     rep = ctx.sim_report
     plan = ctx.plan
-    wide = f" (at least {plan.ml_min_width:g} sigma wide)" if plan.ml_min_width > 0 else ""
+    wide = f" (more where needed to be {plan.ml_min_width:g} sigma wide)" if plan.ml_min_width > 0 else ""
     text = f"Simulation plan '{plan.name}': {plan.ml_disks} disks per bed{wide}, {plan.ml_tau:g} relaxation times."
     failed = [f["name"] for f in rep.get("failed", []) if f["name"].startswith("fig5/")]
     if failed:

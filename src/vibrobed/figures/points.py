@@ -28,8 +28,8 @@ import pandas as pd
 from vibrobed.sweep import Point
 from vibrobed.theory import MCNAMARA_LUDING_SETS, solve
 
-__all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points", "mcnamara_luding_points",
-           "profile_comparison", "THEORY_ONLY"]
+__all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points",
+           "mcnamara_luding_points", "profile_comparison", "THEORY_ONLY"]
 
 #: figures without simulation points, and why
 THEORY_ONLY = {
@@ -85,8 +85,9 @@ PLANS = {
     # publication statistics: 3-5x wider beds (N+ 12x: 240 sigma), 4-7x longer windows, all seven
     # sets at ten x each
     "full": Plan("full", profile_disks=1500, profile_tau=4000.0, fig1_disks=1500, fig1_tau=2000.0, ml_disks=960,
-                 ml_min_width=240.0, ml_tau=600.0, ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
-                                        for label in MCNAMARA_LUDING_SETS)),
+                 ml_min_width=240.0, ml_tau=600.0,
+                 ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
+                          for label in MCNAMARA_LUDING_SETS)),
 }
 
 
