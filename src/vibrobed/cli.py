@@ -9,6 +9,7 @@ import traceback
 import click
 
 from vibrobed import __version__
+from vibrobed.figures import FIGURES  # names only (matplotlib is imported when a figure is made)
 
 # Errors whose message is written for the user (a bad field, a missing file, a stuck run): the
 # message alone is the line. Anything else escaping a command is a bug: its type is named too.
@@ -206,7 +207,7 @@ def theory(config, as_json, **options):
 
 
 @main.command()
-@click.argument("name", type=click.Choice(["fig1", "fig2", "fig3", "fig4", "fig5"]))
+@click.argument("name", type=click.Choice(list(FIGURES)))
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
               help="output file (.png, .pdf or .svg)")
 @click.option("--closure", type=click.Choice(CLOSURE_NAMES), default="paper",

@@ -40,9 +40,14 @@ def test_smoke_pipeline_writes_figures_csvs_and_summary(smoke):
     assert set(sim["theory_only"]) == {"fig4"}  # Fig. 3 has simulation points now
     # the points in summary.json are the ones in the CSV
     csv = pd.read_csv(out / "fig5_sim.csv")
-    assert len(csv) == len(sim["fig5"]["points"]) == 2
+    assert len(csv) == len(sim["fig5"]["points"]) == 3  # two symmetric, one asymmetric sawtooth
     assert np.allclose(csv["Cpp"], [p["Cpp"] for p in sim["fig5"]["points"]])
     assert set(csv["set"]) == {"central"}
+    assert sorted(csv["drive"]) == ["asymmetric-sawtooth", "symmetric-sawtooth", "symmetric-sawtooth"]
+    assert set(sim["fig5"]["by_drive"]) == {"symmetric-sawtooth", "asymmetric-sawtooth"}
+    assert sim["fig5"]["by_set"] == sim["fig5"]["by_drive"]["symmetric-sawtooth"]
+    eps = pd.read_csv(out / "eps_scan_sim.csv")
+    assert list(eps["eps"]) == [0.3, 1.0] and (out / "eps-scan.png").stat().st_size > 10_000
 
 
 def test_profile_points_are_centre_densities_with_errors(smoke):
@@ -67,10 +72,14 @@ def test_figures_carry_the_simulation_points(smoke):
         assert np.array_equal(x, ctx.sim[name]["z"]) and np.array_equal(y, ctx.sim[name]["nu"])
         assert bars.has_yerr
         plt.close(fig)
-    fig = make("fig5", sim=ctx.sim["fig5"], table=ctx.theory["fig4"])
-    (bars,) = errorbars(fig)
-    x, y = bars.lines[0].get_data()
-    assert np.array_equal(y, ctx.sim["fig5"]["Cpp"]) and bars.has_xerr and bars.has_yerr
+    fig = make("fig5", sim=ctx.sim["fig5"], table=ctx.theory["fig4"], hydro=False)
+    sym, asym = errorbars(fig)  # open: symmetric sawtooth, filled: asymmetric
+    ml = ctx.sim["fig5"]
+    for bars, drive, face in ((sym, "symmetric-sawtooth", "white"), (asym, "asymmetric-sawtooth", "k")):
+        x, y = bars.lines[0].get_data()
+        rows = ml[ml["drive"] == drive]
+        assert np.array_equal(x, rows["x"]) and np.array_equal(y, rows["Cpp"]) and bars.has_xerr and bars.has_yerr
+        assert bars.lines[0].get_markerfacecolor() == face
     plt.close(fig)
     fig = make("fig3", sim=ctx.sim["fig3"])
     (bars,) = errorbars(fig)
@@ -123,6 +132,12 @@ def test_plan_validation_names_the_field():
         Plan("x", ml=(("nope", (1.0,)),))
     with pytest.raises(ValueError, match="ml_tau"):
         Plan("x", ml_tau=0.0)
+    with pytest.raises(ValueError, match="ml_asym: unknown sets"):
+        Plan("x", ml_asym=(("nope", (1.0,)),))
+    with pytest.raises(ValueError, match="eps"):
+        Plan("x", eps=(0.3, 2.5))  # no e in (0, 1) at N sigma = 3
+    with pytest.raises(ValueError, match="eps_disks"):
+        Plan("x", eps_disks=1)
     with pytest.raises(ValueError, match="plan"):
         reproduce("/nonexistent-never-created", plan="huge")
 
@@ -130,12 +145,12 @@ def test_plan_validation_names_the_field():
 def test_full_plan_beds_are_wide_enough():
     # Only the N = 16 set needs more than ml_disks to reach the full plan's 240 sigma.
     full = PLANS["full"]
-    beds = [p for p in plan_points(full) if p.name.startswith("fig5/")]
-    assert beds
+    beds = [p for p in plan_points(full) if p.name.startswith(("fig5/", "fig5-asym/"))]
+    assert beds and any(p.name.startswith("fig5-asym/N+/") for p in beds)
     for p in beds:
         n, width = p.config["system"]["n_disks"], p.config["system"]["width"]
         assert width >= full.ml_min_width and n >= full.ml_disks
-        assert n == (3840 if p.name.startswith("fig5/N+/") else full.ml_disks)
+        assert n == (3840 if "/N+/" in p.name else full.ml_disks)
     with pytest.raises(ValueError, match="ml_min_width"):
         Plan("x", ml_min_width=-1.0)
 
@@ -171,3 +186,83 @@ def test_a_rebuilt_engine_reruns_every_bed(smoke, tmp_path, monkeypatch):
     assert rep["points"] == n and rep["cached"] == 0 and rep["failed"] == []
     engines = sorted(r["engine"] for r in ResultStore(copy / "sweep").records())
     assert engines == sorted(["0123456789abcdef"] * n + [old] * n)  # the old beds are kept, not reused
+
+
+def test_asymmetric_sawtooth_points_use_their_own_drive_and_theory(smoke):
+    from vibrobed.theory import MCNAMARA_LUDING_SETS, family, solve
+
+    out, ctx, _ = smoke
+    (pt,) = [p for p in plan_points(PLANS["smoke"], ctx.theory["fig4"]) if p.name.startswith("fig5-asym/")]
+    assert pt.name == "fig5-asym/central/x=8" and pt.config["drive"]["waveform"] == "asymmetric-sawtooth"
+    c = MCNAMARA_LUDING_SETS["central"]
+    U0 = pt.config["drive"]["U0"]
+    th = solve(c["N"], c["g"], c["e"], U0, drive="asymmetric-sawtooth")
+    assert th.S == pytest.approx(c["N"] * c["g"] * U0, rel=1e-12)  # the rising-floor source
+    assert th.x == pytest.approx(8.0, rel=2e-3)  # U0 chosen so that this drive's theory has x = 8
+    # a symmetric-sawtooth bed at that U0 is much colder: the drives differ at equal U0
+    assert solve(c["N"], c["g"], c["e"], U0).T0 < 0.6 * th.T0
+    row = ctx.sim["fig5"].query("drive == 'asymmetric-sawtooth'").iloc[0]
+    assert row["T0_theory"] == pytest.approx(th.T0) and row["x_theory"] == pytest.approx(th.x)
+    # theory at the simulated x from the asymmetric family; the same curve as the symmetric one
+    fa = family(n=200, drive="asymmetric-sawtooth")
+    d = fa[(fa["set"] == "central") & fa["feasible"]].sort_values("x")
+    assert row["Cpp_theory_at_x"] == pytest.approx(np.interp(np.log(row["x"]), np.log(d["x"]), d["Cpp"]), rel=1e-9)
+    fs = ctx.theory["fig4"]
+    ds = fs[(fs["set"] == "central") & fs["feasible"]].sort_values("x")
+    assert row["Cpp_theory_at_x"] == pytest.approx(np.interp(np.log(row["x"]), np.log(ds["x"]), ds["Cpp"]), rel=1e-3)
+    rec = json.loads((out / "summary.json").read_text())["simulation"]["fig5"]["by_drive"]["asymmetric-sawtooth"]
+    assert rec["central"]["points"] == 1
+
+
+def test_eps_series_beds_and_their_table(smoke):
+    from vibrobed.figures.points import eps_parameters
+    from vibrobed.theory import solve
+
+    out, ctx, _ = smoke
+    pts = {p.name: p for p in plan_points(PLANS["smoke"]) if p.name.startswith("eps/")}
+    assert list(pts) == ["eps/0.3", "eps/1"]
+    for name, p in pts.items():
+        c, par = p.config, eps_parameters(float(name[4:]))
+        assert c["physics"]["e"] == par["e"] and c["drive"]["U0"] == 6.0 and c["physics"]["g"] == 1.0
+        assert c["system"]["n_disks"] / c["system"]["width"] == 3.0
+    eps = pd.read_csv(out / "eps_scan_sim.csv")
+    for col in ("eps", "T", "T_err", "h", "h_err", "Tx", "Tx_err", "Ty", "Ty_err", "Cpp", "Cpp_err"):
+        assert eps[col].notna().all(), col
+    assert np.allclose(eps["T"], 0.5 * (eps["Tx"] + eps["Ty"]), rtol=1e-12)  # T is per component
+    assert (eps["Ty"] > eps["Tx"]).all()  # the floor feeds the vertical component
+    for _, row in eps.iterrows():
+        p = eps_parameters(row["eps"])
+        for m in ("dense", "dilute"):
+            s = solve(**p, model=m)
+            assert row[f"T_{m}"] == pytest.approx(s.T) and row[f"h_{m}"] == pytest.approx(s.h)
+    prof = pd.read_csv(out / "eps_scan_profiles_sim.csv")
+    assert set(prof["eps"]) == {0.3, 1.0}
+    assert {"z", "z_lo", "z_hi", "nu", "nu_err", "T", "T_err", "Tx", "Tx_err", "Ty", "Ty_err"} <= set(prof.columns)
+    for e, g in prof.groupby("eps"):  # the centre density holds every disk (N sigma = 3 layers)
+        assert abs(np.sum(g["nu"] * (g["z_hi"] - g["z_lo"])) - np.pi / 4 * 3.0) < 0.02 * np.pi / 4 * 3.0, e
+    ok = prof["T"].notna() & prof["Tx"].notna() & prof["Ty"].notna()
+    assert ok.sum() > 10
+    # the local T is the mean of its components (count-weighted moments of the same bin)
+    assert np.allclose(prof.loc[ok, "T"], 0.5 * (prof.loc[ok, "Tx"] + prof.loc[ok, "Ty"]), rtol=1e-9)
+    fig = make("eps-scan", sim=ctx.sim["eps-scan"])
+    (bars, *_) = errorbars(fig)
+    x, y = bars.lines[0].get_data()
+    assert np.array_equal(x, eps["eps"]) and np.allclose(y, eps["T"] / eps["T_dense"], rtol=1e-9)
+    plt.close(fig)
+
+
+def test_fig5_draws_the_hydro_model_of_the_central_set(smoke):
+    from vibrobed.theory import MCNAMARA_LUDING_SETS, solve, u0_grid
+
+    _, ctx, _ = smoke
+    fig = make("fig5", table=ctx.theory["fig4"])
+    (line,) = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "hydro model (central set)"]
+    x, cpp = line.get_data()
+    assert len(x) > 20 and np.all(np.diff(x) > 0)
+    c = MCNAMARA_LUDING_SETS["central"]
+    s = solve(c["N"], c["g"], c["e"], float(u0_grid(c, 40)[10]), model="hydro")
+    assert np.any(np.isclose(x, s.x, rtol=1e-12) & np.isclose(cpp, s.Cpp, rtol=1e-12))
+    plt.close(fig)
+    fig = make("fig5", table=ctx.theory["fig4"], hydro=False)
+    assert not [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "hydro model (central set)"]
+    plt.close(fig)

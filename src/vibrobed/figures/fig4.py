@@ -30,20 +30,25 @@ STYLES = {
 }
 
 
-def plot_set_points(ax, sim, labels=None, markers=None) -> None:
+def plot_set_points(ax, sim, labels=None, markers=None, *, filled: bool = False, label_suffix: str = "") -> None:
     """Simulation points (x, Cpp with optional errors), one colour per McNamara-Luding set.
 
     sim: columns 'x', 'Cpp', optional 'x_err', 'Cpp_err' and 'set' (without 'set': one group).
-    labels: the sets to draw (default: every set present); markers: set -> marker."""
+    labels: the sets to draw (default: every set present); markers: set -> marker; filled: solid
+    markers (default open); label_suffix: added to each legend entry (e.g. the drive)."""
     sets = np.asarray(sim["set"]) if "set" in sim else None
     groups = [None] if sets is None else (labels if labels is not None else np.unique(sets))
     for label in groups:
         pick = (lambda c: np.asarray(sim[c])[sets == label]) if sets is not None else (lambda c: sim[c])
         pts = {c: pick(c) for c in ("x", "Cpp", "x_err", "Cpp_err") if c in sim}
+        if not len(pts["x"]):
+            continue
+        color = STYLES.get(label, {}).get("color", "k")
         kw = {"fmt": markers.get(label, "o")} if markers is not None else {}
-        plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err",
-                    color=STYLES.get(label, {}).get("color", "k"),
-                    label=f"simulation {label}" if label else "simulation", **kw)
+        if filled:
+            kw["mfc"] = color
+        plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err", color=color,
+                    label=(f"simulation {label}" if label else "simulation") + label_suffix, **kw)
 
 
 @styled

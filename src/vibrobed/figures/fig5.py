@@ -2,34 +2,79 @@
 
 As in the paper: the solid line 'Theory' is the central set (the sets g+, g-, e+ fall on it in
 the linear region), the two exceptions N+ (epsilon ~ 0.9-1.7) and N- (N sigma = 0.65) are drawn
-too, and so is the theory curve of every other set that has simulation points. The paper also
-showed McNamara & Luding's published data (asymmetric sawtooth): not reproduced here.
+too, and so is the theory curve of every other set that has simulation points. Beyond the paper:
+
+- McNamara & Luding's own drive, the asymmetric sawtooth: simulation points (filled markers)
+  beside the symmetric-sawtooth ones (open markers), and the theory for that drive with its exact
+  source S = N g U0 (thin grey dashes; docs/theory.md "The asymmetric sawtooth"). The two drives
+  give the same Cpp(x) curve in the theory (a state depends on T0 alone), as the paper says.
+- the `hydro` model of the central set (heat conduction, T(z); `hydro=False` leaves it out).
+The paper also showed McNamara & Luding's published data: not reproduced here.
 """
 
 from __future__ import annotations
 
 import math
+import textwrap
 
 import numpy as np
 
-from vibrobed.theory import MCNAMARA_LUDING_SETS, family
+from vibrobed.theory import MCNAMARA_LUDING_SETS, InfeasibleBedError, TheoryInputError, family, solve, u0_grid
 
 from ._common import footnote, new_figure, styled
 from .fig4 import LABELS, STYLES, plot_set_points
 
 ALWAYS = ("central", "N+", "N-")
 MARKERS = {"central": "o", "N+": "s", "N-": "D", "g+": "^", "g-": "v", "e+": "P", "e-": "X"}
+SYMMETRIC, ASYMMETRIC = "symmetric-sawtooth", "asymmetric-sawtooth"
+ASYM_STYLE = dict(color="0.45", ls=(0, (2.0, 1.6)), lw=1.0, zorder=3)
+HYDRO_STYLE = dict(color="C8", ls="-.", lw=1.5, zorder=4)
+
+
+def hydro_curve(label: str = "central", n: int = 40, closure: str = "paper", drive: str = SYMMETRIC):
+    """(x, Cpp) of model `hydro` for a McNamara-Luding set over the Fig. 4 range of U0 (one solve
+    per U0; states without a steady solution are left out)."""
+    p = MCNAMARA_LUDING_SETS[label]
+    xs, cs = [], []
+    for U0 in u0_grid(p, n, closure=closure, drive=drive)[1:]:  # [0]: the collapse limit itself
+        try:
+            s = solve(p["N"], p["g"], p["e"], float(U0), sigma=p["sigma"], drive=drive, closure=closure, model="hydro")
+        except (InfeasibleBedError, TheoryInputError, ValueError, RuntimeError):
+            continue
+        if s.x > 0 and math.isfinite(s.Cpp):
+            xs.append(s.x)
+            cs.append(s.Cpp)
+    return np.array(xs), np.array(cs)
+
+
+def _drive_rows(sim, drive: str):
+    """The rows of `sim` for one drive (no 'drive' column: every row is the symmetric sawtooth)."""
+    if sim is None:
+        return None
+    drives = np.asarray(sim["drive"]) if "drive" in sim else np.full(len(np.asarray(sim["x"])), SYMMETRIC)
+    keep = drives == drive
+    if not keep.any():
+        return None
+    return {k: np.asarray(sim[k])[keep] for k in ("set", "x", "Cpp", "x_err", "Cpp_err") if k in sim}
+
+
+def _sets_in(rows) -> list[str]:
+    return [] if rows is None else [s for s in MCNAMARA_LUDING_SETS if s in set(rows["set"])]
 
 
 @styled
-def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth", n: int = 200, table=None,
-         note: str | None = None):
-    """Theory curves and simulation points.  sim: columns 'set', 'x', 'Cpp', optional 'x_err', 'Cpp_err'."""
+def make(*, sim=None, closure: str = "paper", drive: str = SYMMETRIC, n: int = 200, table=None, asym_table=None,
+         hydro: bool = True, note: str | None = None):
+    """Theory curves and simulation points.  sim: columns 'set', 'x', 'Cpp', optional 'x_err',
+    'Cpp_err' and 'drive' (symmetric-sawtooth when absent; asymmetric-sawtooth rows are drawn
+    filled, with that drive's theory).  table / asym_table: precomputed family() of `drive` and
+    of the asymmetric sawtooth.  hydro: draw model `hydro` of the central set."""
     df = table if table is not None else family(n=n, closure=closure, drive=drive)
-    sets_with_points = [] if sim is None else [s for s in MCNAMARA_LUDING_SETS if s in set(np.asarray(sim["set"]))]
-    fig, ax = new_figure(5.4, 4.3)
+    sym, asym = _drive_rows(sim, SYMMETRIC), _drive_rows(sim, ASYMMETRIC)
+    sym_sets, asym_sets = _sets_in(sym), _sets_in(asym)
+    fig, ax = new_figure(5.4, 4.5)
     for label in MCNAMARA_LUDING_SETS:
-        if label not in ALWAYS and label not in sets_with_points:
+        if label not in ALWAYS and label not in sym_sets and label not in asym_sets:
             continue
         d = df[(df["set"] == label) & df["feasible"] & (df["x"] > 0)]
         style = dict(STYLES.get(label, {}))
@@ -37,21 +82,41 @@ def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth",
         if label not in ALWAYS:
             style.update(lw=0.9, alpha=0.8)
         ax.plot(d["x"], d["Cpp"], label=text, **style)
+    if asym is not None:
+        da = asym_table if asym_table is not None else family(n=n, closure=closure, drive=ASYMMETRIC)
+        for i, label in enumerate(["central"] + [s for s in asym_sets if s != "central"]):
+            d = da[(da["set"] == label) & da["feasible"] & (da["x"] > 0)]
+            ax.plot(d["x"], d["Cpp"], label="theory, asym. sawtooth (S = N g U0)" if i == 0 else None, **ASYM_STYLE)
+    if hydro:
+        hx, hc = hydro_curve("central", closure=closure, drive=drive)
+        ax.plot(hx, hc, label="hydro model (central set)", **HYDRO_STYLE)
     e0 = MCNAMARA_LUDING_SETS["central"]["e"]
     ax.axhline(math.sqrt(math.pi / 2) * (1 + e0), color="0.55", lw=0.9, ls=":")
-    if sets_with_points:
-        plot_set_points(ax, sim, labels=sets_with_points, markers=MARKERS)
+    if sym_sets:
+        plot_set_points(ax, sym, labels=sym_sets, markers=MARKERS)
+    if asym_sets:
+        plot_set_points(ax, asym, labels=asym_sets, markers=MARKERS, filled=True, label_suffix=", asym.")
     ax.set_xscale("log")
     ax.set_xlim(0.4, 700)
     ax.set_ylim(1.0, 3.0)
     ax.set_xlabel(r"$2(h-h_0)/\sigma$")
     ax.set_ylabel(r"$C_{pp} = D\,/\,[(1-e)\,N^2\sigma g\sqrt{T/2}]$")
     ax.set_title("Fig. 5  McNamara–Luding scaling: theory and simulation")
-    ax.legend(loc="lower right", frameon=False, ncol=2, fontsize=6.5, handlelength=2.4)
-    text = (f"Lines: dense theory (closure '{closure}', T = T0). Points: our event-driven simulations, symmetric sawtooth, "
-            "measured D, T, h\n(block errors, 1 s.e.). McNamara & Luding's own data (asymmetric sawtooth) are not shown.")
+    ax.legend(loc="lower right", frameon=False, ncol=2, fontsize=6.0, handlelength=2.4)
+    lines = f"Lines: dense theory (closure '{closure}', T = T0), {drive}"
+    if asym is not None:
+        lines += ("; grey dashes: the same theory for the asymmetric sawtooth with its exact source S = N g U0 (the "
+                  "same Cpp(x) curve: the drive only decides which T0 a U0 reaches)")
+    if hydro:
+        lines += "; dash-dot: model 'hydro' (heat conduction, T(z)) of the central set"
+    points = ("Points: our event-driven simulations, measured D, T, h (block errors, 1 s.e.); open markers: symmetric "
+              "sawtooth (the paper's drive)")
+    if asym is not None:
+        points += "; filled markers: asymmetric sawtooth (McNamara & Luding's drive)"
+    points += ". McNamara & Luding's own data are not shown."
+    text = "\n".join(textwrap.fill(t, 125) for t in (lines + ".", points))
     if note:
-        text += "\n" + note
+        text += "\n" + textwrap.fill(note, 125)
     footnote(fig, text)
     fig._vibrobed_table = df  # noqa: SLF001 - for summaries
     return fig

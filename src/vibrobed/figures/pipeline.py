@@ -67,11 +67,16 @@ def _theory(ctx: Context) -> None:
 def _simulation(ctx: Context) -> None:
     from vibrobed.sweep import run_sweep
 
-    from .points import THEORY_ONLY, mcnamara_luding_points, plan_points, profile_comparison, profile_points
+    from .points import (ASYMMETRIC, THEORY_ONLY, component_profile_point, eps_profile_points, eps_scan_points,
+                         mcnamara_luding_points, ml_family, plan_points, profile_comparison, profile_points)
 
     plan = ctx.plan
     table = ctx.theory.get("fig4")
-    points = plan_points(plan, table if isinstance(table, pd.DataFrame) else None)
+    table = table if isinstance(table, pd.DataFrame) else None
+    asym_table = ml_family(ASYMMETRIC, n=200 if ctx.quick else 400) if plan.ml_asym else None
+    if asym_table is not None:
+        ctx.theory["fig5-asym"] = asym_table
+    points = plan_points(plan, table, asym_table)
     t0 = time.perf_counter()
     done = [0]
 
@@ -81,12 +86,19 @@ def _simulation(ctx: Context) -> None:
         ctx.say(f"  [{done[0]}/{len(points)}] {r.name}: {r.status} {how}" + (f" - {r.error}" if r.error else ""))
 
     extra = {} if ctx.worker_timeout is None else {"worker_timeout": ctx.worker_timeout}
-    res = run_sweep(points, ctx.outdir / "sweep", executor=ctx.executor, max_workers=ctx.max_workers,
-                    on_result=report, **extra)
+    # the eps beds keep Tx, Ty profiles: their own task, hence their own sweep (same store)
+    eps_points = [p for p in points if p.name.startswith("eps/")]
+    runs = [run_sweep([p for p in points if not p.name.startswith("eps/")], ctx.outdir / "sweep",
+                      executor=ctx.executor, max_workers=ctx.max_workers, on_result=report, **extra)]
+    if eps_points:
+        runs.append(run_sweep(eps_points, ctx.outdir / "sweep", task=component_profile_point, executor=ctx.executor,
+                              max_workers=ctx.max_workers, on_result=report, **extra))
+    res, done_results = runs[0], [r for run in runs for r in run]
     wall = time.perf_counter() - t0
-    rep: dict = {"plan": asdict(plan), "wall_seconds": wall, "points": len(res), "cached": res.n_cached,
-                 "failed": [{"name": r.name, "error": r.error} for r in res.failed],
-                 "point_seconds": sum(r.wall_seconds or 0.0 for r in res if not r.cached),  # summed over workers
+    rep: dict = {"plan": asdict(plan), "wall_seconds": wall, "points": len(done_results),
+                 "cached": sum(run.n_cached for run in runs),
+                 "failed": [{"name": r.name, "error": r.error} for run in runs for r in run.failed],
+                 "point_seconds": sum(r.wall_seconds or 0.0 for r in done_results if not r.cached),  # over workers
                  "theory_only": dict(THEORY_ONLY)}
     for name in ("fig1", "fig2", "fig3"):
         try:
@@ -100,18 +112,29 @@ def _simulation(ctx: Context) -> None:
         ctx.files.append(_write_csv(pts, ctx.outdir / f"{name}_sim.csv"))
         th = ctx.theory[name]
         rep[name] = {"config": r.config, **profile_comparison(pts, r.result["summary"], th["dense"], th["dilute"])}
-    ml = mcnamara_luding_points(res, table)
+    ml = mcnamara_luding_points(res, table if table is not None else ml_family("symmetric-sawtooth"), asym_table)
     if len(ml):
         ctx.sim["fig5"] = ml
         ctx.files.append(_write_csv(ml, ctx.outdir / "fig5_sim.csv"))
         ratio = ml["Cpp"] / ml["Cpp_theory_at_x"]
+
+        def by_set(rows):
+            return {label: {"points": int(len(g)), "Cpp_over_theory_at_x_mean": float(ratio[g.index].mean()),
+                            "Cpp_over_theory_at_x_min": float(ratio[g.index].min()),
+                            "Cpp_over_theory_at_x_max": float(ratio[g.index].max())}
+                    for label, g in rows.groupby("set", sort=False)}
+
         rep["fig5"] = {
             "points": ml.to_dict(orient="records"),
-            "by_set": {label: {"points": int(len(g)), "Cpp_over_theory_at_x_mean": float(ratio[g.index].mean()),
-                               "Cpp_over_theory_at_x_min": float(ratio[g.index].min()),
-                               "Cpp_over_theory_at_x_max": float(ratio[g.index].max())}
-                       for label, g in ml.groupby("set", sort=False)},
+            "by_set": by_set(ml[ml["drive"] == "symmetric-sawtooth"]),  # the paper's drive
+            "by_drive": {drive: by_set(g) for drive, g in ml.groupby("drive", sort=False)},
         }
+    eps = eps_scan_points(done_results)
+    if len(eps):
+        ctx.sim["eps-scan"] = eps
+        ctx.files.append(_write_csv(eps, ctx.outdir / "eps_scan_sim.csv"))
+        ctx.files.append(_write_csv(eps_profile_points(done_results), ctx.outdir / "eps_scan_profiles_sim.csv"))
+        rep["eps-scan"] = {"points": eps.to_dict(orient="records")}
     ctx.sim_report = rep
 
 
@@ -127,7 +150,7 @@ def _figures(ctx: Context) -> None:
         if name in ("fig4", "fig5") and isinstance(ctx.theory.get("fig4"), pd.DataFrame):
             kw["table"] = ctx.theory["fig4"]
         if name == "fig5":
-            kw["note"] = _fig5_note(ctx)
+            kw.update(note=_fig5_note(ctx), hydro=getattr(ctx, "hydro", True), asym_table=ctx.theory.get("fig5-asym"))
         fig = make(name, **kw)
         if ctx.plan is not None and name in ("fig1", "fig2", "fig3") and name not in ctx.sim:
             fig.axes[0].text(0.02, 0.02, "no simulation points (see summary.json)", transform=fig.axes[0].transAxes,

@@ -7,7 +7,12 @@ A `Plan` says how big and how long the beds are (presets: `smoke` for tests, `qu
   low-density relation (figN.parameters()), U0 = 1 (Fig. 2) or 6 (Fig. 1); the profile nu(z) of
   disk *centres* (the theory's density) in bins of `profile_dz` with block errors.
 - Fig. 5: McNamara-Luding sets (central set + variants) at U0 chosen so that the dense theory's
-  x = 2(h-h0)/sigma takes the plan's target values; each point gives Cpp and x with errors.
+  x = 2(h-h0)/sigma takes the plan's target values; each point gives Cpp and x with errors. The
+  symmetric sawtooth (`fig5/<set>/x=<x>`, the paper's drive) and McNamara & Luding's own
+  asymmetric sawtooth (`fig5-asym/<set>/x=<x>`, U0 from the rising-floor theory S = N g U0).
+- eps series (issue 10): N sigma = 3, g = 1, U0 = 6 (Fig. 1's bed at eps = 0.3), e from eps by the
+  low-density relation, for the plan's eps values (`eps/<eps>`); summary T, Tx, Ty, h, Cpp and the
+  profiles nu, T, Tx, Ty per bin (task `component_profile_point`).
 - Fig. 3: the caption's viscous bed, N sigma = 20, g = 20, mu = 0.1, U0 = 5 on a sine floor,
   elastic collisions (e = 1: drag is the only dissipation, as in the theory) and a floor
   amplitude A = fig3.SIM_AMPLITUDE T0/g = 0.01 T0/g (A << T/g); its profile as for Fig. 2, and
@@ -33,7 +38,32 @@ from vibrobed.sweep import Point
 from vibrobed.theory import MCNAMARA_LUDING_SETS, solve
 
 __all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points",
-           "mcnamara_luding_points", "profile_comparison", "viscous_bed_config", "THEORY_ONLY"]
+           "mcnamara_luding_points", "profile_comparison", "viscous_bed_config", "THEORY_ONLY", "DRIVES",
+           "ml_point_name", "eps_point_name", "eps_parameters", "eps_scan_points", "eps_profile_points",
+           "component_profile_point", "EPS_SERIES"]
+
+SYMMETRIC, ASYMMETRIC = "symmetric-sawtooth", "asymmetric-sawtooth"
+#: Fig. 5 drives and the prefix of their point names
+DRIVES = {SYMMETRIC: "fig5", ASYMMETRIC: "fig5-asym"}
+#: the eps series' bed (issue 10): Fig. 1's N sigma, g and U0, e from eps (low-density relation)
+EPS_SERIES = {"N": 3.0, "g": 1.0, "U0": 6.0}
+#: eps at and above which an eps bed gets the plan's full window (eps_tau); below it the window
+#: shrinks in proportion to eps, since collisions per relaxation time grow like 1/eps
+EPS_REFERENCE = 0.3
+
+
+def eps_parameters(eps: float) -> dict:
+    """solve() parameters of the eps series' bed: EPS_SERIES with e from eps (low-density relation)."""
+    from ._common import restitution_from_epsilon
+
+    if not (isinstance(eps, (int, float)) and math.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps: each value must be a number > 0, got {eps!r}")
+    try:
+        e = restitution_from_epsilon(float(eps), EPS_SERIES["N"])
+    except ValueError as err:
+        raise ValueError(f"eps: {err} (need eps < {math.pi * EPS_SERIES['N'] / (4 * math.sqrt(2)):.4g})") from None
+    return {"N": EPS_SERIES["N"], "g": EPS_SERIES["g"], "e": e, "U0": EPS_SERIES["U0"]}
+
 
 #: figures without simulation points, and why
 THEORY_ONLY = {
@@ -64,29 +94,38 @@ class Plan:
     ml: tuple = (("central", (2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0)),
                  ("N+", (8.0, 32.0, 128.0)), ("N-", (4.0, 16.0, 64.0)), ("g+", (4.0, 16.0, 64.0)),
                  ("g-", (4.0, 16.0, 64.0)), ("e+", (4.0, 16.0, 64.0)), ("e-", (4.0, 16.0, 64.0, 256.0)))
+    # the same for McNamara & Luding's asymmetric sawtooth (x targets of the rising-floor theory)
+    ml_asym: tuple = (("central", (3.0, 12.0, 48.0)),)
+    eps: tuple = (0.03, 0.1, 0.3, 1.0)  # the eps series at N sigma = 3 (EPS_SERIES)
+    eps_disks: int = 150
+    eps_tau: float = 300.0  # window at eps >= EPS_REFERENCE; eps_tau eps / EPS_REFERENCE below
     equilibrate_tau: float = 30.0
     samples_per_tau: float = 4.0
     seed: int = 1
 
     def __post_init__(self):
-        for name in ("profile_disks", "fig1_disks", "ml_disks"):
+        for name in ("profile_disks", "fig1_disks", "ml_disks", "eps_disks"):
             if int(getattr(self, name)) < 2:
                 raise ValueError(f"{name}: need at least 2 disks, got {getattr(self, name)}")
         for name in ("profile_tau", "fig1_tau", "fig3_width", "fig3_tau", "fig3_equilibrate_tau", "ml_tau",
-                     "equilibrate_tau", "samples_per_tau"):
+                     "eps_tau", "equilibrate_tau", "samples_per_tau"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: must be > 0, got {getattr(self, name)}")
         if not (math.isfinite(self.ml_min_width) and self.ml_min_width >= 0):
             raise ValueError(f"ml_min_width: must be a finite width >= 0, got {self.ml_min_width}")
-        unknown = [s for s, _ in self.ml if s not in MCNAMARA_LUDING_SETS]
-        if unknown:
-            raise ValueError(f"ml: unknown sets {unknown}; known {list(MCNAMARA_LUDING_SETS)}")
+        for field_name in ("ml", "ml_asym"):
+            unknown = [s for s, _ in getattr(self, field_name) if s not in MCNAMARA_LUDING_SETS]
+            if unknown:
+                raise ValueError(f"{field_name}: unknown sets {unknown}; known {list(MCNAMARA_LUDING_SETS)}")
+        for eps in self.eps:
+            eps_parameters(eps)  # raises, naming the field, if eps gives no e in (0, 1)
 
 
 PLANS = {
     # seconds: checks the pipeline end to end; its points are not statistics
     "smoke": Plan("smoke", profile_disks=45, profile_tau=30.0, fig1_disks=45, fig1_tau=20.0, fig3_width=3.0,
                   fig3_tau=8.0, fig3_equilibrate_tau=2.0, ml_disks=48, ml_tau=15.0, ml=(("central", (4.0, 40.0)),),
+                  ml_asym=(("central", (8.0,)),), eps=(0.3, 1.0), eps_disks=45, eps_tau=15.0,
                   equilibrate_tau=5.0, samples_per_tau=2.0),
     # about a minute or two on two cores: every set, the central one at eight x
     "quick": Plan("quick"),
@@ -96,7 +135,11 @@ PLANS = {
                  fig3_tau=200.0, fig3_equilibrate_tau=20.0, ml_disks=960,
                  ml_min_width=240.0, ml_tau=600.0,
                  ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
-                          for label in MCNAMARA_LUDING_SETS)),
+                          for label in MCNAMARA_LUDING_SETS),
+                 # McNamara & Luding's drive: the central set at five x, each variant at three
+                 ml_asym=(("central", (2.5, 7.0, 20.0, 64.0, 256.0)),
+                          *((label, (5.0, 12.0, 35.0)) for label in MCNAMARA_LUDING_SETS if label != "central")),
+                 eps_disks=600, eps_tau=1200.0),
 }
 
 
@@ -167,8 +210,18 @@ def _u0_for_x(table: pd.DataFrame, label: str, x: float) -> float | None:
     return float(np.exp(np.interp(np.log(x), np.log(d["x"].to_numpy()), np.log(d["U0"].to_numpy()))))
 
 
-def ml_point_name(label: str, x: float) -> str:
-    return f"fig5/{label}/x={x:g}"
+def ml_point_name(label: str, x: float, drive: str = SYMMETRIC) -> str:
+    return f"{DRIVES[drive]}/{label}/x={x:g}"
+
+
+def _ml_drive(name: str) -> str | None:
+    """The drive of a Fig. 5 point name (None: not a Fig. 5 point)."""
+    prefix = name.split("/", 1)[0]
+    return next((d for d, p in DRIVES.items() if p == prefix), None)
+
+
+def eps_point_name(eps: float) -> str:
+    return f"eps/{eps:g}"
 
 
 def ml_bed_disks(plan: Plan, N: float) -> int:
@@ -176,8 +229,10 @@ def ml_bed_disks(plan: Plan, N: float) -> int:
     return max(plan.ml_disks, math.ceil(N * plan.ml_min_width))
 
 
-def plan_points(plan: Plan, table: pd.DataFrame | None = None) -> list[Point]:
-    """The sweep points of a plan; `table` is theory.family() (computed when not given)."""
+def plan_points(plan: Plan, table: pd.DataFrame | None = None, asym_table: pd.DataFrame | None = None) -> list[Point]:
+    """The sweep points of a plan; `table` is theory.family() and `asym_table` the same for the
+    asymmetric sawtooth (computed when not given). The eps points (names `eps/...`) run with the
+    task `component_profile_point`, the others with `bed_point`."""
     from . import fig1, fig2
 
     pts = [_profile_point("fig2", fig2.parameters(), plan.profile_disks, plan.profile_tau, plan)]
@@ -189,17 +244,79 @@ def plan_points(plan: Plan, table: pd.DataFrame | None = None) -> list[Point]:
         from vibrobed.theory import family
 
         table = family(n=200)
-    for label, xs in plan.ml:
+    pts += _ml_points(plan, plan.ml, table, SYMMETRIC)
+    if plan.ml_asym:
+        pts += _ml_points(plan, plan.ml_asym, asym_table if asym_table is not None else ml_family(ASYMMETRIC), ASYMMETRIC)
+    pts += [eps_point(plan, eps) for eps in plan.eps]
+    return pts
+
+
+def ml_family(drive: str, n: int = 200) -> pd.DataFrame:
+    """theory.family() for a Fig. 5 drive (the asymmetric sawtooth with its exact source S = N g U0)."""
+    from vibrobed.theory import family
+
+    return family(n=n, drive=drive)
+
+
+def _ml_points(plan: Plan, targets, table: pd.DataFrame, drive: str) -> list[Point]:
+    pts = []
+    for label, xs in targets:
         p = MCNAMARA_LUDING_SETS[label]
         for x in xs:
             U0 = _u0_for_x(table, label, x)
             if U0 is None:
                 continue  # below the coldest admissible bed of this set
-            th = solve(p["N"], p["g"], p["e"], U0, sigma=p["sigma"])
+            th = solve(p["N"], p["g"], p["e"], U0, sigma=p["sigma"], drive=drive)
             tau = relaxation_time(th.T0, p["N"], p["g"], p["e"])
-            cfg = _bed(ml_bed_disks(plan, p["N"]), p["N"], p["g"], p["e"], U0, th.T0, tau, plan.ml_tau, plan)
-            pts.append(Point(ml_point_name(label, x), cfg, {"profiles": False}))
+            cfg = _bed(ml_bed_disks(plan, p["N"]), p["N"], p["g"], p["e"], U0, th.T0, tau, plan.ml_tau, plan,
+                       waveform=drive)
+            pts.append(Point(ml_point_name(label, x, drive), cfg, {"profiles": False}))
     return pts
+
+
+def eps_point(plan: Plan, eps: float) -> Point:
+    """The eps series' bed at eps; its window is eps_tau relaxation times at eps >= EPS_REFERENCE and
+    shrinks like eps below (same number of collisions), equilibration likewise (at least 10 tau)."""
+    params = eps_parameters(eps)
+    th = solve(**params)
+    tau = relaxation_time(th.T0, params["N"], params["g"], params["e"])
+    scale = min(1.0, eps / EPS_REFERENCE)
+    cfg = _bed(plan.eps_disks, params["N"], params["g"], params["e"], params["U0"], th.T0, tau, plan.eps_tau * scale,
+               plan, equilibrate_tau=max(10.0, plan.equilibrate_tau * scale))
+    return Point(eps_point_name(eps), cfg, _profile_options(th))
+
+
+def component_profile_point(config: dict, *, profile_dz: float | None = None,
+                            profile_z_max: float | None = None) -> dict:
+    """Sweep task of the eps series: `bed_point`'s summary with the profiles nu (centres), T, Tx, Ty
+    per bin and their block errors (bed_point keeps nu and T only)."""
+    import tempfile
+    from pathlib import Path
+
+    from vibrobed.analysis import BedAccumulator
+    from vibrobed.io import load_checkpoint
+    from vibrobed.runner import run
+    from vibrobed.sweep.tasks import coarsen_accumulator_state
+
+    with tempfile.TemporaryDirectory(prefix="vibrobed-point-") as tmp:
+        res = run(config, out=Path(tmp) / "run.h5", progress=False)
+        state = load_checkpoint(res.checkpoint)[0]["accumulator"]
+    if profile_dz is not None:
+        state = coarsen_accumulator_state(state, profile_dz)
+    p = BedAccumulator.from_state_dict(state).profiles()
+    edges = p["z_edges"]
+    keep = edges[1:] > 0.0
+    if profile_z_max is not None:
+        keep &= edges[1:] <= profile_z_max + 1e-9
+    occupied = np.nonzero(p["counts"] > 0)[0]
+    if occupied.size:  # drop the empty bins above the highest disk ever seen
+        keep[occupied[-1] + 1 :] = False
+    cols = {"z": p["z"], "z_lo": edges[:-1], "z_hi": edges[1:], "counts": p["counts"]}
+    for key in ("nu_centre", "nu", "T", "Tx", "Ty"):
+        cols[key], cols[f"{key}_err"] = p[key], p[f"{key}_err"]
+    prof = {k: [None if not math.isfinite(v) else float(v) for v in np.asarray(a, dtype=float)[keep]]
+            for k, a in cols.items()}
+    return {"summary": res.summary, "profiles": prof, "events": res.events}
 
 
 # ----------------------------------------------------------------------------------- results -> points
@@ -257,23 +374,68 @@ def profile_comparison(points: pd.DataFrame, summary: dict, dense, dilute, z_fro
     return out
 
 
-def mcnamara_luding_points(results, table: pd.DataFrame) -> pd.DataFrame:
-    """One row per finished Fig. 5 point (`results`: PointResults of the sweep): set, U0, x and
-    Cpp with errors, the dense theory at the same U0, and the set's theory curve at the simulated x."""
+def mcnamara_luding_points(results, table: pd.DataFrame, asym_table: pd.DataFrame | None = None) -> pd.DataFrame:
+    """One row per finished Fig. 5 point (`results`: PointResults of the sweep): set, drive, U0, x
+    and Cpp with errors, the theory of the point's drive at the same U0, and the set's theory curve
+    of that drive at the simulated x (`table`: family() of the symmetric sawtooth, `asym_table` of
+    the asymmetric one, computed when needed and not given)."""
     rows = []
+    tables = {SYMMETRIC: table, ASYMMETRIC: asym_table}
     for r in results:
-        if not (r.name.startswith("fig5/") and r.ok):
+        drive = _ml_drive(r.name)
+        if drive is None or not r.ok:
             continue
+        if tables[drive] is None:
+            tables[drive] = ml_family(drive)
         label = r.name.split("/")[1]
         s, cfg = r.result["summary"], r.config
         p = MCNAMARA_LUDING_SETS[label]
         U0 = cfg["drive"]["U0"]
-        th = solve(p["N"], p["g"], p["e"], U0, sigma=p["sigma"])
-        d = table[(table["set"] == label) & table["feasible"] & (table["x"] > 0)].sort_values("x")
+        th = solve(p["N"], p["g"], p["e"], U0, sigma=p["sigma"], drive=drive)
+        t = tables[drive]
+        d = t[(t["set"] == label) & t["feasible"] & (t["x"] > 0)].sort_values("x")
         at_x = np.interp(np.log(s["x"]), np.log(d["x"]), d["Cpp"], left=np.nan, right=np.nan) if s["x"] > 0 else np.nan
-        rows.append({"set": label, "N": p["N"], "g": p["g"], "e": p["e"], "U0": U0,
+        rows.append({"set": label, "drive": drive, "N": p["N"], "g": p["g"], "e": p["e"], "U0": U0,
                      "x": s["x"], "x_err": s["x_err"], "Cpp": s["Cpp"], "Cpp_err": s["Cpp_err"],
                      "T": s["T"], "T_err": s["T_err"], "epsilon": s["epsilon"],
                      "T0_theory": th.T0, "x_theory": th.x, "Cpp_theory": th.Cpp, "Cpp_theory_at_x": float(at_x),
-                     "n_disks": s["n_disks"], "duration": s["duration"], "seed": cfg["run"]["seed"]})
+                     "n_disks": s["n_disks"], "width": cfg["system"]["width"], "duration": s["duration"],
+                     "seed": cfg["run"]["seed"]})
     return pd.DataFrame(rows)
+
+
+def eps_scan_points(results, models=None) -> pd.DataFrame:
+    """One row per finished eps-series bed: eps (the caption value that sets e), the bed's
+    parameters, the simulated T, h, Tx, Ty, Cpp, x, epsilon with errors, and each theory model's
+    T and h at the same parameters (`T_<model>`, `h_<model>`; figures.eps_scan.theory_values)."""
+    from .eps_scan import theory_values
+
+    rows = []
+    for r in results:
+        if not (r.name.startswith("eps/") and r.ok):
+            continue
+        eps = float(r.name.split("/", 1)[1])
+        s, cfg = r.result["summary"], r.config
+        row = {"eps": eps, "N": EPS_SERIES["N"], "g": cfg["physics"]["g"], "e": cfg["physics"]["e"],
+               "U0": cfg["drive"]["U0"]}
+        for key in ("T", "h", "Tx", "Ty", "Cpp", "x", "epsilon"):
+            row[key], row[f"{key}_err"] = s[key], s[f"{key}_err"]
+        row.update({"n_disks": s["n_disks"], "width": cfg["system"]["width"], "duration": s["duration"],
+                    "seed": cfg["run"]["seed"]})
+        row.update(theory_values(row["N"], row["g"], row["e"], row["U0"], models))
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values("eps", ignore_index=True) if rows else pd.DataFrame(rows)
+
+
+def eps_profile_points(results) -> pd.DataFrame:
+    """The eps beds' profiles in one table: eps, z, z_lo, z_hi, nu (centres), T, Tx, Ty with errors."""
+    frames = []
+    for r in results:
+        if not (r.name.startswith("eps/") and r.ok):
+            continue
+        p = pd.DataFrame(r.result["profiles"]).astype(float)
+        p = p.rename(columns={"nu": "nu_area", "nu_err": "nu_area_err"}).rename(
+            columns={"nu_centre": "nu", "nu_centre_err": "nu_err"})
+        p.insert(0, "eps", float(r.name.split("/", 1)[1]))
+        frames.append(p)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
