@@ -9,6 +9,8 @@ the simulation's error bars.  Theory only: T_model / T_dense and h_model / h_den
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from vibrobed.theory import MODELS, InfeasibleBedError, TheoryInputError, solve
@@ -21,7 +23,7 @@ MODEL_STYLES = {
     "hydro": dict(color="C2", marker="D", ls="--"),
     "hydro-aniso": dict(color="C4", marker="^", ls="-."),
 }
-YLIM = (0.6, 1.4)  # ratios outside are listed in the caption, not drawn off the axes
+YLIM = (0.2, 2.0)  # the widest y range; ratios outside it are listed in the caption
 
 
 def _models(models) -> tuple[str, ...]:
@@ -75,7 +77,7 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
     when present (the CSV's numbers) and computed otherwise."""
     models = _models(models)
     fig, axes = new_figure(7.6, 3.4, ncols=2)
-    off_scale = []
+    off_scale, shown = [], [1.0]
     if sim is None:
         eps = np.geomspace(*eps_range, n)
         th = _series(eps, models, closure, drive)
@@ -85,7 +87,9 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
                 style = MODEL_STYLES.get(m, {})
                 ratio = th[f"{q}_{m}"] / ref
                 ax.plot(eps, ratio, color=style.get("color"), ls=style.get("ls", "-"), label=m)
-                bad = eps[~((ratio >= YLIM[0]) & (ratio <= YLIM[1]))]
+                inside = (ratio >= YLIM[0]) & (ratio <= YLIM[1])
+                shown += list(ratio[inside])
+                bad = eps[~inside]
                 if bad.size:
                     off_scale.append(f"{m} ({q}) at eps >= {bad.min():.2g}")
             ax.set_ylabel(rf"${q}_\mathrm{{model}}\,/\,{q}_\mathrm{{{'dense' if 'dense' in models else models[0]}}}$")
@@ -106,6 +110,7 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
                 style = MODEL_STYLES.get(m, {})
                 ratio, rerr = val / th[f"{q}_{m}"], err / th[f"{q}_{m}"]
                 inside = (ratio >= YLIM[0]) & (ratio <= YLIM[1])
+                shown += list((ratio + rerr)[inside]) + list((ratio - rerr)[inside])
                 for k in np.nonzero(~inside)[0]:
                     off_scale.append(f"{m} {q}_sim/{q}_theory = {ratio[k]:.3g} at eps = {eps[k]:g}")
                 ax.errorbar(eps, ratio, yerr=rerr, fmt=style.get("marker", "o"), ls=style.get("ls", "-"), lw=0.8,
@@ -115,11 +120,14 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
         text = ("Points: our event-driven simulations of Fig. 1's bed (N sigma = 3, g = 1, U0 = 6, e from the caption "
                 "eps by the low-density relation),\nT (mean of Tx, Ty) and centre of mass h, divided by each model's "
                 "prediction at the same parameters; error bars: 1 block s.e.")
+    lo, hi = float(np.nanmin(shown)), float(np.nanmax(shown))
+    pad = 0.08 * (hi - lo) + 0.01
+    ylim = (max(YLIM[0], lo - pad), min(YLIM[1], hi + pad))
     for ax, q in zip(axes, ("T", "h")):
         ax.axhline(1.0, color="0.55", lw=0.8, ls=":")
         ax.set_xscale("log")
         ax.set_xlabel(r"$\epsilon$ (caption value, sets $e$)")
-        ax.set_ylim(*YLIM)
+        ax.set_ylim(*ylim)
         ax.set_title({"T": "mean temperature", "h": "centre of mass"}[q], fontsize=9)
     axes[0].legend(loc="lower left", frameon=False, fontsize=7.5)
     fig.suptitle("eps-scan  Theory models against the simulated bed as eps grows", fontsize=10)
@@ -127,7 +135,7 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
         text += "\nOff the axes: " + "; ".join(off_scale) + "."
     if note:
         text += "\n" + note
-    footnote(fig, text)
+    footnote(fig, "\n".join(textwrap.fill(t, 150) for t in text.split("\n")))
     fig._vibrobed_off_scale = off_scale  # noqa: SLF001 - for tests
     return fig
 

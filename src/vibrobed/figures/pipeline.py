@@ -3,9 +3,9 @@
 Stages: theory -> simulation -> figures -> summary.  The simulation stage runs the beds of a
 `Plan` (figures.points: `smoke`, `quick`, `full`) as a sweep (vibrobed.sweep) whose result store
 is `<outdir>/sweep/`, so a second `reproduce` into the same directory reuses every finished bed;
-it fills `ctx.sim["fig1"]`, `["fig2"]`, `["fig3"]` (profiles; Fig. 3 with viscous drag) and
-`["fig5"]` (Cpp vs x), which the figures stage draws over the theory lines, and writes the points
-as CSV next to the figures.  More stages
+it fills `ctx.sim["fig1"]`, `["fig2"]`, `["fig3"]` (profiles; Fig. 3 with viscous drag),
+`["fig5"]` (Cpp vs x, both sawtooth drives) and `["eps-scan"]` (the eps series), which the figures
+stage draws over the theory lines, and writes the points as CSV next to the figures.  More stages
 join by `add_stage(name, fn, before=...)`; `reproduce(..., simulate=False)` skips the simulations.
 """
 
@@ -86,14 +86,15 @@ def _simulation(ctx: Context) -> None:
         ctx.say(f"  [{done[0]}/{len(points)}] {r.name}: {r.status} {how}" + (f" - {r.error}" if r.error else ""))
 
     extra = {} if ctx.worker_timeout is None else {"worker_timeout": ctx.worker_timeout}
-    # the eps beds keep Tx, Ty profiles: their own task, hence their own sweep (same store)
+    # the eps beds keep Tx, Ty profiles: their own task, hence their own sweep (same store), first
     eps_points = [p for p in points if p.name.startswith("eps/")]
-    runs = [run_sweep([p for p in points if not p.name.startswith("eps/")], ctx.outdir / "sweep",
-                      executor=ctx.executor, max_workers=ctx.max_workers, on_result=report, **extra)]
+    runs = []
     if eps_points:
         runs.append(run_sweep(eps_points, ctx.outdir / "sweep", task=component_profile_point, executor=ctx.executor,
                               max_workers=ctx.max_workers, on_result=report, **extra))
-    res, done_results = runs[0], [r for run in runs for r in run]
+    runs.append(run_sweep([p for p in points if not p.name.startswith("eps/")], ctx.outdir / "sweep",
+                          executor=ctx.executor, max_workers=ctx.max_workers, on_result=report, **extra))
+    res, done_results = runs[-1], [r for run in runs for r in run]
     wall = time.perf_counter() - t0
     rep: dict = {"plan": asdict(plan), "wall_seconds": wall, "points": len(done_results),
                  "cached": sum(run.n_cached for run in runs),

@@ -40,7 +40,7 @@ from vibrobed.theory import MCNAMARA_LUDING_SETS, solve
 __all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points",
            "mcnamara_luding_points", "profile_comparison", "viscous_bed_config", "THEORY_ONLY", "DRIVES",
            "ml_point_name", "eps_point_name", "eps_parameters", "eps_scan_points", "eps_profile_points",
-           "component_profile_point", "EPS_SERIES"]
+           "component_profile_point", "EPS_SERIES", "MIN_WIDTH_OVER_H"]
 
 SYMMETRIC, ASYMMETRIC = "symmetric-sawtooth", "asymmetric-sawtooth"
 #: Fig. 5 drives and the prefix of their point names
@@ -48,8 +48,11 @@ DRIVES = {SYMMETRIC: "fig5", ASYMMETRIC: "fig5-asym"}
 #: the eps series' bed (issue 10): Fig. 1's N sigma, g and U0, e from eps (low-density relation)
 EPS_SERIES = {"N": 3.0, "g": 1.0, "U0": 6.0}
 #: eps at and above which an eps bed gets the plan's full window (eps_tau); below it the window
-#: shrinks in proportion to eps, since collisions per relaxation time grow like 1/eps
+#: shrinks like (eps / EPS_REFERENCE)^1.5: per relaxation time a dilute bed's pair collisions grow
+#: like 1/eps and its flight events (cell crossings of a bed ~U0^2/(eps g) tall) like 1/eps^2
+#: (measured: eps = 0.03, 150 disks, 40 tau cost 39 CPU-s, 2.4e5 collisions)
 EPS_REFERENCE = 0.3
+EPS_WINDOW_POWER = 1.5
 
 
 def eps_parameters(eps: float) -> dict:
@@ -63,6 +66,12 @@ def eps_parameters(eps: float) -> dict:
     except ValueError as err:
         raise ValueError(f"eps: {err} (need eps < {math.pi * EPS_SERIES['N'] / (4 * math.sqrt(2)):.4g})") from None
     return {"N": EPS_SERIES["N"], "g": EPS_SERIES["g"], "e": e, "U0": EPS_SERIES["U0"]}
+
+
+#: McNamara-Luding beds narrower than this many centres of mass h (width / h, h measured) are
+#: width-limited: their Cpp depends on the width (measured for N+ only, docs/reproduce.md); the
+#: Fig. 5 points are kept, marked in the CSV (`width_limited`) and drawn apart on the figure
+MIN_WIDTH_OVER_H = {"N+": 10.0}
 
 
 #: figures without simulation points, and why
@@ -98,7 +107,7 @@ class Plan:
     ml_asym: tuple = (("central", (3.0, 12.0, 48.0)),)
     eps: tuple = (0.03, 0.1, 0.3, 1.0)  # the eps series at N sigma = 3 (EPS_SERIES)
     eps_disks: int = 150
-    eps_tau: float = 300.0  # window at eps >= EPS_REFERENCE; eps_tau eps / EPS_REFERENCE below
+    eps_tau: float = 300.0  # window at eps >= EPS_REFERENCE, shorter below (eps_point)
     equilibrate_tau: float = 30.0
     samples_per_tau: float = 4.0
     seed: int = 1
@@ -136,10 +145,10 @@ PLANS = {
                  ml_min_width=240.0, ml_tau=600.0,
                  ml=tuple((label, (1.7, 2.5, 4.0, 7.0, 12.0, 20.0, 35.0, 64.0, 128.0, 256.0))
                           for label in MCNAMARA_LUDING_SETS),
-                 # McNamara & Luding's drive: the central set at five x, each variant at three
-                 ml_asym=(("central", (2.5, 7.0, 20.0, 64.0, 256.0)),
-                          *((label, (5.0, 12.0, 35.0)) for label in MCNAMARA_LUDING_SETS if label != "central")),
-                 eps_disks=600, eps_tau=1200.0),
+                 # McNamara & Luding's drive: the central set at four x, each variant at two
+                 ml_asym=(("central", (2.5, 7.0, 20.0, 64.0)),
+                          *((label, (5.0, 20.0)) for label in MCNAMARA_LUDING_SETS if label != "central")),
+                 eps_disks=600, eps_tau=600.0),
 }
 
 
@@ -276,13 +285,14 @@ def _ml_points(plan: Plan, targets, table: pd.DataFrame, drive: str) -> list[Poi
 
 def eps_point(plan: Plan, eps: float) -> Point:
     """The eps series' bed at eps; its window is eps_tau relaxation times at eps >= EPS_REFERENCE and
-    shrinks like eps below (same number of collisions), equilibration likewise (at least 10 tau)."""
+    shrinks like (eps/EPS_REFERENCE)^EPS_WINDOW_POWER below, equilibration likewise (at least 5 tau:
+    the bed starts at the dense T0, within a few % of its steady T at small eps)."""
     params = eps_parameters(eps)
     th = solve(**params)
     tau = relaxation_time(th.T0, params["N"], params["g"], params["e"])
-    scale = min(1.0, eps / EPS_REFERENCE)
+    scale = min(1.0, eps / EPS_REFERENCE) ** EPS_WINDOW_POWER
     cfg = _bed(plan.eps_disks, params["N"], params["g"], params["e"], params["U0"], th.T0, tau, plan.eps_tau * scale,
-               plan, equilibrate_tau=max(10.0, plan.equilibrate_tau * scale))
+               plan, equilibrate_tau=max(5.0, plan.equilibrate_tau * scale))
     return Point(eps_point_name(eps), cfg, _profile_options(th))
 
 
@@ -399,8 +409,9 @@ def mcnamara_luding_points(results, table: pd.DataFrame, asym_table: pd.DataFram
                      "x": s["x"], "x_err": s["x_err"], "Cpp": s["Cpp"], "Cpp_err": s["Cpp_err"],
                      "T": s["T"], "T_err": s["T_err"], "epsilon": s["epsilon"],
                      "T0_theory": th.T0, "x_theory": th.x, "Cpp_theory": th.Cpp, "Cpp_theory_at_x": float(at_x),
-                     "n_disks": s["n_disks"], "width": cfg["system"]["width"], "duration": s["duration"],
-                     "seed": cfg["run"]["seed"]})
+                     "h": s["h"], "width": cfg["system"]["width"], "width_over_h": cfg["system"]["width"] / s["h"],
+                     "width_limited": bool(cfg["system"]["width"] < MIN_WIDTH_OVER_H.get(label, 0.0) * s["h"]),
+                     "n_disks": s["n_disks"], "duration": s["duration"], "seed": cfg["run"]["seed"]})
     return pd.DataFrame(rows)
 
 
