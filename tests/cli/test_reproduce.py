@@ -268,13 +268,13 @@ def test_fig5_draws_the_hydro_model_of_the_central_set(smoke):
     plt.close(fig)
 
 
-def test_narrow_n_plus_beds_are_marked_width_limited_and_drawn_apart(smoke):
+def test_convecting_n_plus_beds_are_marked_and_drawn_apart(smoke):
     from types import SimpleNamespace
 
-    from vibrobed.figures.points import MIN_WIDTH_OVER_H, mcnamara_luding_points, ml_point_name
+    from vibrobed.figures.points import CONVECTION_ONSET_X, mcnamara_luding_points, ml_point_name
 
     _, ctx, _ = smoke
-    ratio = MIN_WIDTH_OVER_H["N+"]
+    onset = CONVECTION_ONSET_X["N+"]
 
     def result(label, x, width, h):
         summary = {"x": x, "x_err": 0.1, "Cpp": 2.0, "Cpp_err": 0.01, "T": 5.0, "T_err": 0.05, "epsilon": 1.5, "h": h,
@@ -282,14 +282,14 @@ def test_narrow_n_plus_beds_are_marked_width_limited_and_drawn_apart(smoke):
         cfg = {"drive": {"U0": 3.0}, "system": {"width": width}, "run": {"seed": 1}}
         return SimpleNamespace(name=ml_point_name(label, x), ok=True, result={"summary": summary}, config=cfg)
 
-    rows = mcnamara_luding_points([result("N+", 20.0, 240.0, 240.0 / ratio * 0.99),  # just too narrow
-                                   result("N+", 20.0, 240.0, 240.0 / ratio * 1.01),
-                                   result("central", 20.0, 10.0, 100.0)], ctx.theory["fig4"])
-    assert list(rows["width_limited"]) == [True, False, False]  # only the set where it was measured
-    assert rows["width_over_h"].iloc[0] == pytest.approx(ratio / 0.99)
+    rows = mcnamara_luding_points([result("N+", 1.01 * onset, 240.0, 16.0), result("N+", 0.99 * onset, 240.0, 15.0),
+                                   result("central", 100.0, 300.0, 50.0)], ctx.theory["fig4"])
+    assert list(rows["convecting"]) == [True, False, False]  # only where it was measured
+    assert rows["width_over_h"].iloc[0] == pytest.approx(15.0)
     fig = make("fig5", sim=rows, table=ctx.theory["fig4"], hydro=False)
     bars = {c.get_label(): c for c in errorbars(fig)}
-    assert set(bars) == {"simulation central", "simulation N+", "N+ width-limited"}
-    assert bars["N+ width-limited"].lines[0].get_alpha() == 0.35
-    assert np.array_equal(bars["N+ width-limited"].lines[0].get_data()[1], rows["Cpp"].iloc[[0]])
+    assert set(bars) == {"simulation central", "simulation N+", "N+ convecting"}
+    assert bars["N+ convecting"].lines[0].get_alpha() == 0.35
+    assert np.array_equal(bars["N+ convecting"].lines[0].get_data()[1], rows["Cpp"].iloc[[0]])
+    assert any("convecting beds" in t.get_text() for t in fig.texts)
     plt.close(fig)

@@ -23,7 +23,7 @@ from vibrobed.theory import MCNAMARA_LUDING_SETS, InfeasibleBedError, TheoryInpu
 
 from ._common import footnote, new_figure, plot_points, styled
 from .fig4 import LABELS, STYLES, plot_set_points
-from .points import MIN_WIDTH_OVER_H
+from .points import CONVECTION_ONSET_X
 
 ALWAYS = ("central", "N+", "N-")
 MARKERS = {"central": "o", "N+": "s", "N-": "D", "g+": "^", "g-": "v", "e+": "P", "e-": "X"}
@@ -48,15 +48,15 @@ def hydro_curve(label: str = "central", n: int = 40, closure: str = "paper", dri
     return np.array(xs), np.array(cs)
 
 
-def _drive_rows(sim, drive: str, width_limited: bool = False):
+def _drive_rows(sim, drive: str, convecting: bool = False):
     """The rows of `sim` for one drive (no 'drive' column: every row is the symmetric sawtooth)
-    that are (or are not) width-limited (column 'width_limited'; absent: none is)."""
+    whose bed does (or does not) convect (column 'convecting'; absent: none does)."""
     if sim is None:
         return None
     n = len(np.asarray(sim["x"]))
     drives = np.asarray(sim["drive"]) if "drive" in sim else np.full(n, SYMMETRIC)
-    limited = np.asarray(sim["width_limited"], dtype=bool) if "width_limited" in sim else np.zeros(n, dtype=bool)
-    keep = (drives == drive) & (limited == width_limited)
+    rolls = np.asarray(sim["convecting"], dtype=bool) if "convecting" in sim else np.zeros(n, dtype=bool)
+    keep = (drives == drive) & (rolls == convecting)
     if not keep.any():
         return None
     return {k: np.asarray(sim[k])[keep] for k in ("set", "x", "Cpp", "x_err", "Cpp_err") if k in sim}
@@ -100,15 +100,15 @@ def make(*, sim=None, closure: str = "paper", drive: str = SYMMETRIC, n: int = 2
         plot_set_points(ax, sym, labels=sym_sets, markers=MARKERS)
     if asym_sets:
         plot_set_points(ax, asym, labels=asym_sets, markers=MARKERS, filled=True, label_suffix=", asym.")
-    limited = [(d, rows) for d in (SYMMETRIC, ASYMMETRIC) if (rows := _drive_rows(sim, d, width_limited=True))]
-    for d, rows in limited:  # kept, but apart: their Cpp still depends on the bed's width
+    rolls = [(d, rows) for d in (SYMMETRIC, ASYMMETRIC) if (rows := _drive_rows(sim, d, convecting=True))]
+    for d, rows in rolls:  # kept, but apart: a convecting bed is not the theory's one-dimensional bed
         for label in _sets_in(rows):
             pick = rows["set"] == label
             pts = {k: v[pick] for k, v in rows.items()}
             plot_points(ax, pts, "x", "Cpp", xerr_key="x_err", yerr_key="Cpp_err", fmt=MARKERS.get(label, "o"),
                         color=STYLES.get(label, {}).get("color", "k"), alpha=0.35,
                         mfc=STYLES.get(label, {}).get("color", "k") if d == ASYMMETRIC else "white",
-                        label=f"{label}{', asym.' if d == ASYMMETRIC else ''} width-limited")
+                        label=f"{label}{', asym.' if d == ASYMMETRIC else ''} convecting")
     ax.set_xscale("log")
     ax.set_xlim(0.4, 700)
     ax.set_ylim(1.0, 3.0)
@@ -126,10 +126,10 @@ def make(*, sim=None, closure: str = "paper", drive: str = SYMMETRIC, n: int = 2
               "sawtooth (the paper's drive)")
     if asym is not None:
         points += "; filled markers: asymmetric sawtooth (McNamara & Luding's drive)"
-    if limited:
-        rule = ", ".join(f"{k} beds narrower than {v:g} h" for k, v in MIN_WIDTH_OVER_H.items())
-        points += (f"; faint: width-limited ({rule}, h the measured centre of mass: their Cpp still depends on the "
-                   "width, docs/reproduce.md)")
+    if rolls:
+        onset = ", ".join(f"{k} beyond x = {v:g}" for k, v in CONVECTION_ONSET_X.items())
+        points += (f"; faint: convecting beds ({onset}: convection rolls, measured; their mean-flow energy counts in "
+                   "T, so Cpp falls; docs/reproduce.md)")
     points += ". McNamara & Luding's own data are not shown."
     text = "\n".join(textwrap.fill(t, 125) for t in (lines + ".", points))
     if note:

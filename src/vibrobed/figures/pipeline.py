@@ -120,7 +120,8 @@ def _simulation(ctx: Context) -> None:
         ratio = ml["Cpp"] / ml["Cpp_theory_at_x"]
 
         def by_set(rows):
-            return {label: {"points": int(len(g)), "Cpp_over_theory_at_x_mean": float(ratio[g.index].mean()),
+            return {label: {"points": int(len(g)), "convecting": int(g["convecting"].sum()),
+                            "Cpp_over_theory_at_x_mean": float(ratio[g.index].mean()),
                             "Cpp_over_theory_at_x_min": float(ratio[g.index].min()),
                             "Cpp_over_theory_at_x_max": float(ratio[g.index].max())}
                     for label, g in rows.groupby("set", sort=False)}

@@ -40,7 +40,7 @@ from vibrobed.theory import MCNAMARA_LUDING_SETS, solve
 __all__ = ["Plan", "PLANS", "plan_points", "ml_bed_disks", "relaxation_time", "profile_points",
            "mcnamara_luding_points", "profile_comparison", "viscous_bed_config", "THEORY_ONLY", "DRIVES",
            "ml_point_name", "eps_point_name", "eps_parameters", "eps_scan_points", "eps_profile_points",
-           "component_profile_point", "EPS_SERIES", "MIN_WIDTH_OVER_H"]
+           "component_profile_point", "EPS_SERIES", "CONVECTION_ONSET_X"]
 
 SYMMETRIC, ASYMMETRIC = "symmetric-sawtooth", "asymmetric-sawtooth"
 #: Fig. 5 drives and the prefix of their point names
@@ -68,10 +68,14 @@ def eps_parameters(eps: float) -> dict:
     return {"N": EPS_SERIES["N"], "g": EPS_SERIES["g"], "e": e, "U0": EPS_SERIES["U0"]}
 
 
-#: McNamara-Luding beds narrower than this many centres of mass h (width / h, h measured) are
-#: width-limited: their Cpp depends on the width (measured for N+ only, docs/reproduce.md); the
-#: Fig. 5 points are kept, marked in the CSV (`width_limited`) and drawn apart on the figure
-MIN_WIDTH_OVER_H = {"N+": 10.0}
+#: McNamara-Luding sets whose beds convect beyond a measured x = 2(h-h0)/sigma: their horizontally
+#: averaged state is not the theory's one-dimensional bed (mean-flow kinetic energy counts as T,
+#: so Cpp = D / (... sqrt(T/2)) falls). Measured for N+ at the full plan's width 240 from the
+#: mean velocity field of 60 frames (docs/reproduce.md): mean-flow energy 0.002 T at x = 10.8 (no
+#: rolls), 0.095 T at x = 18.6, 0.20 T at x = 75 (one pair of counter-rotating rolls); the
+#: central set at x = 116 (width 300): 0.002 T. Points beyond are kept, marked `convecting` in
+#: fig5_sim.csv and drawn apart on Fig. 5.
+CONVECTION_ONSET_X = {"N+": 15.0}
 
 
 #: figures without simulation points, and why
@@ -410,7 +414,7 @@ def mcnamara_luding_points(results, table: pd.DataFrame, asym_table: pd.DataFram
                      "T": s["T"], "T_err": s["T_err"], "epsilon": s["epsilon"],
                      "T0_theory": th.T0, "x_theory": th.x, "Cpp_theory": th.Cpp, "Cpp_theory_at_x": float(at_x),
                      "h": s["h"], "width": cfg["system"]["width"], "width_over_h": cfg["system"]["width"] / s["h"],
-                     "width_limited": bool(cfg["system"]["width"] < MIN_WIDTH_OVER_H.get(label, 0.0) * s["h"]),
+                     "convecting": bool(s["x"] > CONVECTION_ONSET_X.get(label, math.inf)),
                      "n_disks": s["n_disks"], "duration": s["duration"], "seed": cfg["run"]["seed"]})
     return pd.DataFrame(rows)
 
