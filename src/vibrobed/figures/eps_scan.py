@@ -128,9 +128,8 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
         ax.set_xscale("log")
         ax.set_xlabel(r"$\epsilon$ (caption value, sets $e$)")
         ax.set_ylim(*ylim)
-        ax.set_title({"T": "mean temperature", "h": "centre of mass"}[q], fontsize=9)
+        ax.set_title({"T": "Fig. eps-scan  mean temperature T", "h": "centre of mass h"}[q])
     axes[0].legend(loc="lower left", frameon=False, fontsize=7.5)
-    fig.suptitle("eps-scan  Theory models against the simulated bed as eps grows", fontsize=10)
     if off_scale:
         text += "\nOff the axes: " + "; ".join(off_scale) + "."
     if note:
