@@ -113,7 +113,8 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
                 shown += list((ratio + rerr)[inside]) + list((ratio - rerr)[inside])
                 for k in np.nonzero(~inside)[0]:
                     off_scale.append(f"{m} {q}_sim/{q}_theory = {ratio[k]:.3g} at eps = {eps[k]:g}")
-                ax.errorbar(eps, ratio, yerr=rerr, fmt=style.get("marker", "o"), ls=style.get("ls", "-"), lw=0.8,
+                # off-scale points are named in the caption, not drawn (nor a line to them)
+                ax.errorbar(eps, np.where(inside, ratio, np.nan), yerr=np.where(inside, rerr, np.nan), fmt=style.get("marker", "o"), ls=style.get("ls", "-"), lw=0.8,
                             color=style.get("color"), ms=4, mfc="white", mew=1.0, capsize=2, elinewidth=0.9,
                             label=m)
             ax.set_ylabel(rf"${q}_\mathrm{{sim}}\,/\,{q}_\mathrm{{theory}}$")
