@@ -76,7 +76,7 @@ def make(*, sim=None, closure: str = "paper", drive: str = SYMMETRIC, n: int = 2
     df = table if table is not None else family(n=n, closure=closure, drive=drive)
     sym, asym = _drive_rows(sim, SYMMETRIC), _drive_rows(sim, ASYMMETRIC)
     sym_sets, asym_sets = _sets_in(sym), _sets_in(asym)
-    fig, ax = new_figure(5.4, 4.5)
+    fig, ax = new_figure(7.4, 4.5)
     for label in MCNAMARA_LUDING_SETS:
         if label not in ALWAYS and label not in sym_sets and label not in asym_sets:
             continue
@@ -115,7 +115,8 @@ def make(*, sim=None, closure: str = "paper", drive: str = SYMMETRIC, n: int = 2
     ax.set_xlabel(r"$2(h-h_0)/\sigma$")
     ax.set_ylabel(r"$C_{pp} = D\,/\,[(1-e)\,N^2\sigma g\sqrt{T/2}]$")
     ax.set_title("Fig. 5  McNamara–Luding scaling: theory and simulation")
-    ax.legend(loc="lower right", frameon=False, ncol=2, fontsize=6.0, handlelength=2.4)
+    # outside the axes: with both drives and every set it would cover the points
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, ncol=1, fontsize=6.0, handlelength=2.4)
     lines = f"Lines: dense theory (closure '{closure}', T = T0), {drive}"
     if asym is not None:
         lines += ("; grey dashes: the same theory for the asymmetric sawtooth with its exact source S = N g U0 (the "
