@@ -232,9 +232,12 @@ def figure(name, output, closure):
               help="quick: PNG figures, small beds (minutes); full: also PDF, denser scans, publication statistics")
 @click.option("--theory-only", is_flag=True, help="skip the simulations: theory lines only")
 @click.option("--smoke", is_flag=True, help="tiny simulations (seconds) to check the pipeline; not statistics")
+@click.option("--hydro/--no-hydro", default=True, show_default=True,
+              help="draw the hydrodynamic model (T(z), heat conduction) on the figures and compare it in the report")
 @_executor_options("the simulations", "beds")
-def reproduce(output, quick, theory_only, smoke, workers, serial, scheduler, worker_timeout):
-    """Reproduce the paper: figures with theory lines and our simulation points, CSVs and summary.json.
+def reproduce(output, quick, theory_only, smoke, hydro, workers, serial, scheduler, worker_timeout):
+    """Reproduce the paper: figures with theory lines and our simulation points, CSVs, summary.json,
+    and report.md / report.html (theory against simulation, with comparison.csv).
 
     Finished beds are stored under OUTPUT/sweep/ and reused by the next run into the same directory.
     """
@@ -249,8 +252,9 @@ def reproduce(output, quick, theory_only, smoke, workers, serial, scheduler, wor
     executor, client = _executor(serial, scheduler)
     try:
         ctx = run(output, quick=quick, simulate=not theory_only, plan="smoke" if smoke else None, executor=executor,
-                  max_workers=workers, worker_timeout=worker_timeout,
-                  progress=lambda stage: click.echo(f"[{stage}]", err=True), log=lambda msg: click.echo(msg, err=True))
+                  max_workers=workers, worker_timeout=worker_timeout, hydro=hydro,
+                  progress=lambda stage: click.echo(f"[{stage}]", err=True), log=lambda msg: click.echo(msg, err=True),
+                  options=dict(click.get_current_context().params))
     except OSError as err:  # e.g. an output directory that cannot be created
         raise click.ClickException(f"-o/--output {output}: {err.strerror or err}") from err
     finally:

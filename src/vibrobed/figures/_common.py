@@ -42,8 +42,10 @@ def styled(make):
     return wrapper
 
 
-def new_figure(width: float = 5.2, height: float = 3.9):
-    fig, ax = plt.subplots(figsize=(width, height), constrained_layout=True)
+def new_figure(width: float = 5.2, height: float = 3.9, *, rows: int = 1, height_ratios=None, sharex: bool = False):
+    """A figure with one axis (or `rows` stacked axes, e.g. nu(z) above T(z) sharing z)."""
+    kw = {"gridspec_kw": {"height_ratios": height_ratios}} if height_ratios else {}
+    fig, ax = plt.subplots(rows, 1, figsize=(width, height), constrained_layout=True, sharex=sharex, **kw)
     fig._vibrobed_style = STYLE  # noqa: SLF001  - remembered for save()
     return fig, ax
 

@@ -1,45 +1,173 @@
-"""The density-profile figures (Figs. 1-3): nu against z/sigma, dense theory vs low-density theory."""
+"""The density-profile figures (Figs. 1-3): nu against z/sigma, dense theory vs low-density theory
+(and, with `hydro=True`, the hydrodynamic model with its temperature profile T(z))."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from vibrobed.theory import solve
+from vibrobed.theory import TheoryInputError, solve
 
 from ._common import footnote, new_figure, parameter_box, plot_points, restitution_from_epsilon
 
 DENSE_STYLE = dict(color="C0", ls="-", lw=1.7)
 DILUTE_STYLE = dict(color="C3", ls=":", lw=1.7)
+HYDRO_STYLE = dict(color="C2", ls="--", lw=1.7)
+MODEL_STYLES = {"dense": DENSE_STYLE, "dilute": DILUTE_STYLE, "hydro": HYDRO_STYLE}
+#: the simulated profile's maximum is looked for above this height (sigma): below it the floor
+#: layers the disks (contact peak, depleted layer), which no local-density theory describes
+LAYERING_HEIGHT = 2.0
+
+
+def theory_models(params: dict, *, drive: str, closure: str = "paper", hydro: bool = False):
+    """({model: solution}, {model: why it is missing}) of the theories drawn on a profile figure:
+    dense and dilute always, hydro when asked and when `solve` offers it for these parameters
+    (today not with drag: then the reason is returned instead, and the model appears by itself
+    once the theory supports it)."""
+    models = {"dense": solve(**params, closure=closure, drive=drive),
+              "dilute": solve(**params, drive=drive, model="dilute")}
+    missing = {}
+    if hydro:
+        try:
+            models["hydro"] = solve(**params, closure=closure, drive=drive, model="hydro")
+        except TheoryInputError as err:
+            missing["hydro"] = str(err)
+    return models, missing
+
+
+@dataclass(frozen=True)
+class DensityMaximum:
+    """Where a density profile peaks above the floor: z, nu there, and how sure (simulation: the
+    bin's half width and the block error; `above_floor`: a real peak, not the floor or the lowest
+    bin considered)."""
+
+    z: float
+    nu: float
+    z_halfwidth: float = 0.0
+    nu_err: float = float("nan")
+    above_floor: bool = True
+
+
+def simulated_density_maximum(points, z_from: float = LAYERING_HEIGHT) -> DensityMaximum | None:
+    """The largest centre density among the bins above z_from (None: no such bins); above_floor
+    says whether it exceeds the lowest of those bins by more than twice their combined error and 5 %.
+    points: columns z_lo, z_hi, nu, nu_err (None when they are not all there)."""
+    if any(_missing(points, k) for k in ("z_lo", "z_hi", "nu", "nu_err")):
+        return None
+    z_lo, z_hi = np.asarray(points["z_lo"], float), np.asarray(points["z_hi"], float)
+    nu, err = np.asarray(points["nu"], float), np.asarray(points["nu_err"], float)
+    sel = np.flatnonzero((z_lo >= z_from - 1e-9) & np.isfinite(nu))
+    if sel.size == 0:
+        return None
+    i = sel[np.argmax(nu[sel])]
+    first = sel[0]
+    rise = nu[i] - nu[first]
+    spread = np.hypot(err[i], err[first]) if np.isfinite(err[i]) and np.isfinite(err[first]) else 0.0
+    # a maximum worth naming: 2 errors and 5 % above the lowest bin (not the flat top of a layered dense bed)
+    above = bool(i != first and rise > 2.0 * spread and rise > 0.05 * nu[first])
+    return DensityMaximum(z=float(0.5 * (z_lo[i] + z_hi[i])), nu=float(nu[i]), z_halfwidth=float(0.5 * (z_hi[i] - z_lo[i])),
+                          nu_err=float(err[i]), above_floor=above)
+
+
+def _missing(points, key) -> bool:
+    try:
+        points[key]
+    except (KeyError, IndexError, TypeError):
+        return True
+    return False
+
+
+def theory_density_maximum(solution, z_top: float, n: int = 4001) -> DensityMaximum:
+    """The maximum of a theory's nu(z) on 0 <= z <= z_top (above_floor: not at z = 0)."""
+    z = np.linspace(0.0, z_top, n)
+    nu = np.asarray(solution.profile(z), float)
+    i = int(np.nanargmax(nu))
+    return DensityMaximum(z=float(z[i]), nu=float(nu[i]), above_floor=bool(i > 0))
 
 
 def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float | None, title: str,
                    box_lines: list[str], note: str, ylim_top: float | None = None, sim_label: str = "simulation",
-                   legend: dict | None = None):
-    dense = solve(**params, closure=closure, drive=drive)
-    dilute = solve(**params, drive=drive, model="dilute")
-    ztop = z_top if z_top is not None else max(dense.z_max, dilute.z_max) * 0.6
+                   legend: dict | None = None, hydro: bool = False, temperature_panel: bool = False):
+    """nu(z) of the theories (and the simulation); temperature_panel: a second panel below with
+    T(z) (simulation, hydro) against the uniform T0 of the leading order, and the density maxima
+    of the simulation and of hydro marked on the first."""
+    models, missing = theory_models(params, drive=drive, closure=closure, hydro=hydro)
+    dense, dilute = models["dense"], models["dilute"]
+    ztop = z_top if z_top is not None else max(dense.z_max, dilute.z_max) * 0.6  # hydro integrates far higher
     z = np.linspace(0.0, ztop, 600)
-    fig, ax = new_figure()
-    ax.plot(z / dense.sigma, dense.profile(z), label=f"present analysis (dense, closure '{closure}')", **DENSE_STYLE)
-    ax.plot(z / dense.sigma, dilute.profile(z), label="low-density theory (Kumaran 1998)", **DILUTE_STYLE)
+    with_t = temperature_panel and (sim is not None or "hydro" in models)
+    if with_t:
+        fig, (ax, axt) = new_figure(5.2, 6.4, rows=2, height_ratios=(3, 2), sharex=True)
+    else:
+        fig, ax = new_figure()
+    labels = {"dense": f"present analysis (dense, closure '{closure}')", "dilute": "low-density theory (Kumaran 1998)",
+              "hydro": "hydrodynamic model (heat conduction, T(z))"}
+    for name, sol in models.items():
+        ax.plot(z / dense.sigma, sol.profile(z), label=labels.get(name, name), **MODEL_STYLES.get(name, {}))
     plot_points(ax, sim, "z", "nu", xerr_key=None, yerr_key="nu_err", color="k", ms=2.8, label=sim_label)
     if sim is not None:
         note += ("\nPoints: our event-driven simulation, area fraction of disk centres (pi sigma^2/4) rho, "
                  "as in the theory; error bars: 1 block standard error.")
-    ax.set_xlabel(r"$z/\sigma$")
+    if missing:
+        note += "\n" + "; ".join(f"{m} model not drawn: {why.split(';')[0]}" for m, why in missing.items())
     ax.set_ylabel(r"area fraction $\nu$")
     ax.set_xlim(0, ztop / dense.sigma)
-    ax.set_ylim(0, ylim_top if ylim_top is not None else 1.08 * max(dense.nu0, dilute.nu0))
+    top = max(sol.nu0 for sol in models.values())
+    ax.set_ylim(0, ylim_top if ylim_top is not None else 1.08 * top)
     ax.set_title(title)
-    ax.legend(**(legend or {"loc": "center right"}), frameon=False)
     lines = box_lines + [
         rf"dense: $T_0$ = {dense.T0:.4g}, $\nu_0$ = {dense.nu0:.3f}, $\epsilon$ = {dense.epsilon:.3f}",
         rf"dilute: $T_0$ = {dilute.T0:.4g}, $\nu_0$ = {dilute.nu0:.3f}",
     ]
+    if "hydro" in models:
+        h = models["hydro"]
+        lines.append(rf"hydro: $T$ = {h.T:.4g} (mean), $T_{{floor}}$ = {h.T_floor:.4g}, $\nu_0$ = {h.nu0:.3f}")
     parameter_box(ax, lines)
+    if with_t:
+        _mark_maxima(ax, sim, models.get("hydro"), ztop)
+        _temperature_panel(axt, sim, models, z)
+        axt.set_xlabel(r"$z/\sigma$")
+        note += ("\nLower panel: T per velocity component; the leading order's T0 is uniform. Stars: the density maxima "
+                 "above the floor (simulation: bin centre, z > 2 sigma).")
+    else:
+        ax.set_xlabel(r"$z/\sigma$")
+    ax.legend(**(legend or {"loc": "center right"}), frameon=False)
     footnote(fig, note)
-    fig._vibrobed_solutions = {"dense": dense, "dilute": dilute}  # noqa: SLF001 - for summaries and tests
+    fig._vibrobed_solutions = models  # noqa: SLF001 - for summaries and tests
+    fig._vibrobed_missing = missing  # noqa: SLF001
     return fig
+
+
+def _mark_maxima(ax, sim, hydro, ztop):
+    """Star the density maximum of the simulation and of hydro (when above the floor), z and nu in the legend."""
+    marks = []
+    if sim is not None:
+        m = simulated_density_maximum(sim)
+        if m is not None and m.above_floor:
+            marks.append((m, "k", "simulation"))
+    if hydro is not None:
+        m = theory_density_maximum(hydro, ztop)
+        if m.above_floor:
+            marks.append((m, HYDRO_STYLE["color"], "hydro"))
+    for m, color, who in marks:  # the numbers go in the legend: an annotation would collide with the curves
+        ax.plot([m.z], [m.nu], marker="*", ms=11, color=color, mfc="none" if who == "hydro" else color, mew=1.2,
+                ls="none", zorder=6, label=rf"{who} maximum: $z$ = {m.z:.3g}, $\nu$ = {m.nu:.3g}")
+
+
+def _temperature_panel(ax, sim, models, z):
+    for name in ("dense", "dilute"):
+        sol = models[name]
+        ax.axhline(sol.T0, label=rf"{name}: uniform $T_0$ = {sol.T0:.4g}", **MODEL_STYLES[name])
+    if "hydro" in models:
+        ax.plot(z, models["hydro"].temperature(z), label=rf"hydro $T(z)$ (mean {models['hydro'].T:.4g})", **HYDRO_STYLE)
+    if sim is not None and not _missing(sim, "T") and not _missing(sim, "T_err"):
+        keep = np.isfinite(np.asarray(sim["T"], float))
+        pts = {k: np.asarray(sim[k], float)[keep] for k in ("z", "T", "T_err")}
+        plot_points(ax, pts, "z", "T", yerr_key="T_err", color="k", ms=2.8, label="simulation $T(z)$")
+    ax.set_ylabel(r"temperature $T$")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="lower left", frameon=False, fontsize=7, ncol=2)
 
 
 def caption_epsilon_parameters(epsilon: float, N: float, g: float, U0: float) -> dict:
@@ -48,7 +176,7 @@ def caption_epsilon_parameters(epsilon: float, N: float, g: float, U0: float) ->
 
 
 def caption_epsilon_figure(epsilon: float, N: float, g: float, U0: float, *, title: str, closure: str,
-                           drive: str, sim, z_top: float | None):
+                           drive: str, sim, z_top: float | None, hydro: bool = False, temperature_panel: bool = False):
     """Figs. 1 and 2: the profile figure of a bed given by its caption's epsilon, N sigma, g and U0."""
     p = caption_epsilon_parameters(epsilon, N, g, U0)
     return profile_figure(
@@ -57,4 +185,5 @@ def caption_epsilon_figure(epsilon: float, N: float, g: float, U0: float, *, tit
                    rf"$e$ = {p['e']:.4f}, drive: {drive}"],
         note=(r"e derived from the caption's $\epsilon$ via the low-density relation "
               r"$\epsilon = \pi N\sigma(1-e^2)/(4\sqrt{2})$; units $\sigma = m = 1$."),
+        hydro=hydro, temperature_panel=temperature_panel,
     )

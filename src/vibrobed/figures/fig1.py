@@ -13,7 +13,8 @@ def parameters() -> dict:
 
 
 @styled
-def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth", z_top=None):
-    """nu(z/sigma), dense vs dilute theory.  sim: points {'z', 'nu', optional 'nu_err'}."""
+def make(*, sim=None, closure: str = "paper", drive: str = "symmetric-sawtooth", z_top=None, hydro: bool = False):
+    """nu(z/sigma), dense vs dilute theory (hydro=True: and the hydrodynamic model, with a second panel T(z)).
+    sim: points {'z', 'nu', optional 'nu_err', 'T', 'T_err', 'z_lo', 'z_hi'}."""
     return caption_epsilon_figure(EPSILON, N, G, U0, title="Fig. 1  Low density: exponential decay",
-                                  closure=closure, drive=drive, sim=sim, z_top=z_top)
+                                  closure=closure, drive=drive, sim=sim, z_top=z_top, hydro=hydro, temperature_panel=True)

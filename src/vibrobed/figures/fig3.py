@@ -30,9 +30,10 @@ def parameters() -> dict:
 
 
 @styled
-def make(*, sim=None, closure: str = "paper", drive: str = DEFAULT_DRIVE, z_top=None):
+def make(*, sim=None, closure: str = "paper", drive: str = DEFAULT_DRIVE, z_top=None, hydro: bool = False):
     """nu(z/sigma) with drag dissipation, dense vs dilute.  sim: {'z', 'nu', optional 'nu_err'}:
-    our event-driven bed with drag (figures.points), a comparison the paper could not make."""
+    our event-driven bed with drag (figures.points), a comparison the paper could not make.
+    hydro=True: the hydrodynamic model too, once the theory offers it with drag (noted if not)."""
     eps = {d: solve(**parameters(), drive=d, closure=closure).epsilon for d in ("sine", "symmetric-sawtooth")}
     if sim is None:
         sim_note = ("Theory only here; vibrobed reproduce adds our event-driven simulation with exact drag,\n"
@@ -52,10 +53,10 @@ def make(*, sim=None, closure: str = "paper", drive: str = DEFAULT_DRIVE, z_top=
               rf"{eps['symmetric-sawtooth']:.3f} with $\langle U^2\rangle = U_0^2$ (sawtooth); "
               "the caption's 0.2 matches the former.\n" + sim_note),
         ylim_top=2.1, sim_label="simulation with drag (not in the paper)",
-        legend={"loc": "upper right", "bbox_to_anchor": (1.0, 0.76)},  # under the parameter box, above close packing
+        hydro=hydro,
     )
     ax = fig.axes[0]
-    ax.axhline(NU_CLOSE_PACKING, color="0.5", lw=0.8, ls="--")
-    ax.text(0.98 * ax.get_xlim()[1], NU_CLOSE_PACKING + 0.03, "hexagonal close packing", fontsize=7, color="0.4",
-            ha="right")
+    # in the legend, not as a text on the line: a label there collides with the legend as it grows
+    ax.axhline(NU_CLOSE_PACKING, color="0.5", lw=0.8, ls="--", label=rf"hexagonal close packing, $\nu$ = {NU_CLOSE_PACKING:.3f}")
+    ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.76), frameon=False)  # under the parameter box
     return fig

@@ -1,11 +1,12 @@
 """`vibrobed reproduce`: an ordered list of stages writing into one output directory.
 
-Stages: theory -> simulation -> figures -> summary.  The simulation stage runs the beds of a
+Stages: theory -> simulation -> figures -> summary -> report.  The simulation stage runs the beds of a
 `Plan` (figures.points: `smoke`, `quick`, `full`) as a sweep (vibrobed.sweep) whose result store
 is `<outdir>/sweep/`, so a second `reproduce` into the same directory reuses every finished bed;
 it fills `ctx.sim["fig1"]`, `["fig2"]`, `["fig3"]` (profiles; Fig. 3 with viscous drag) and
 `["fig5"]` (Cpp vs x), which the figures stage draws over the theory lines, and writes the points
-as CSV next to the figures.  More stages
+as CSV next to the figures; the report stage (figures.report) writes report.md, report.html and
+comparison.csv from what the others left in the Context.  More stages
 join by `add_stage(name, fn, before=...)`; `reproduce(..., simulate=False)` skips the simulations.
 """
 
@@ -20,7 +21,7 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from vibrobed.theory import MCNAMARA_LUDING_SETS, family, solve
+from vibrobed.theory import MCNAMARA_LUDING_SETS, family
 
 from . import FIGURES, make, save
 
@@ -39,6 +40,11 @@ class Context:
     sim_report: dict = field(default_factory=dict)  # what the simulation stage measured
     files: list = field(default_factory=list)
     summary: dict = field(default_factory=dict)
+    hydro: bool = True  # the hydrodynamic model on the profile figures (and Fig. 5) and in the report
+    theory_missing: dict = field(default_factory=dict)  # figure -> {model: why it could not be solved}
+    sweep: Any = None  # the simulation stage's SweepResult (seeds, timings, failures for the report)
+    timings: dict = field(default_factory=dict)  # stage name -> wall seconds
+    options: dict = field(default_factory=dict)  # how reproduce was called (command-line options)
 
     def say(self, message: str) -> None:
         if self.log:
@@ -50,13 +56,13 @@ Stage = Callable[[Context], None]
 
 def _theory(ctx: Context) -> None:
     from . import fig1, fig2, fig3
+    from ._profiles import theory_models
 
     for name, mod in (("fig1", fig1), ("fig2", fig2), ("fig3", fig3)):
         drive = getattr(mod, "DEFAULT_DRIVE", "symmetric-sawtooth")
-        ctx.theory[name] = {
-            "dense": solve(**mod.parameters(), drive=drive),
-            "dilute": solve(**mod.parameters(), drive=drive, model="dilute"),
-        }
+        ctx.theory[name], missing = theory_models(mod.parameters(), drive=drive, hydro=ctx.hydro)
+        if missing:  # e.g. hydro with drag (Fig. 3), not in the theory yet
+            ctx.theory_missing[name] = missing
     table = family(n=200 if ctx.quick else 400)
     ctx.theory["fig4"] = table
     path = ctx.outdir / "theory_family.csv"
@@ -83,6 +89,7 @@ def _simulation(ctx: Context) -> None:
     extra = {} if ctx.worker_timeout is None else {"worker_timeout": ctx.worker_timeout}
     res = run_sweep(points, ctx.outdir / "sweep", executor=ctx.executor, max_workers=ctx.max_workers,
                     on_result=report, **extra)
+    ctx.sweep = res
     wall = time.perf_counter() - t0
     rep: dict = {"plan": asdict(plan), "wall_seconds": wall, "points": len(res), "cached": res.n_cached,
                  "failed": [{"name": r.name, "error": r.error} for r in res.failed],
@@ -128,6 +135,8 @@ def _figures(ctx: Context) -> None:
             kw["table"] = ctx.theory["fig4"]
         if name == "fig5":
             kw["note"] = _fig5_note(ctx)
+        if name in ("fig1", "fig2", "fig3"):
+            kw["hydro"] = ctx.hydro
         fig = make(name, **kw)
         if ctx.plan is not None and name in ("fig1", "fig2", "fig3") and name not in ctx.sim:
             fig.axes[0].text(0.02, 0.02, "no simulation points (see summary.json)", transform=fig.axes[0].transAxes,
@@ -185,8 +194,14 @@ def _summary(ctx: Context) -> None:
     ctx.files.append(path)
 
 
+def _report(ctx: Context) -> None:
+    from .report import write_report
+
+    ctx.files.extend(write_report(ctx))
+
+
 STAGES: list[tuple[str, Stage]] = [("theory", _theory), ("simulation", _simulation), ("figures", _figures),
-                                    ("summary", _summary)]
+                                    ("summary", _summary), ("report", _report)]
 
 
 def add_stage(name: str, fn: Stage, *, before: str = "figures") -> None:
@@ -198,16 +213,19 @@ def add_stage(name: str, fn: Stage, *, before: str = "figures") -> None:
 
 
 def reproduce(outdir, *, quick: bool = True, simulate: bool = True, plan=None, executor=None,
-              max_workers: int | None = None, worker_timeout: float | None = None,
-              progress: Callable[[str], None] | None = None, log: Callable[[str], None] | None = None) -> Context:
+              max_workers: int | None = None, worker_timeout: float | None = None, hydro: bool = True,
+              progress: Callable[[str], None] | None = None, log: Callable[[str], None] | None = None,
+              options: dict | None = None) -> Context:
     """Run every stage into outdir (created); returns the context (files written, summary).
 
     quick: PNG figures, the `quick` simulation plan; False: also PDF, denser theory scans, the
     `full` plan. simulate=False: theory only (the simulation stage is skipped). plan: a Plan or
     a preset name ('smoke', 'quick', 'full') instead of the one `quick` selects. executor,
     max_workers, worker_timeout: where the beds run and how long a Dask cluster may be without a
-    worker (vibrobed.sweep.run_sweep). progress(stage name) is called before each stage,
-    log(message) for each finished bed.
+    worker (vibrobed.sweep.run_sweep). hydro: the hydrodynamic model on the figures and in the
+    report. progress(stage name) is called before each stage, log(message) for each finished bed.
+    options: how reproduce was called, for the report (the CLI passes its options; default: these
+    keyword arguments).
     """
     from .points import PLANS, Plan
 
@@ -221,13 +239,19 @@ def reproduce(outdir, *, quick: bool = True, simulate: bool = True, plan=None, e
             raise TypeError(f"plan: expected a Plan or a preset name, got {type(plan).__name__}")
     else:
         plan = None
+    if options is None:
+        options = {"quick": quick, "simulate": simulate, "plan": None if plan is None else plan.name,
+                   "executor": executor if executor is None or isinstance(executor, str) else type(executor).__name__,
+                   "max_workers": max_workers, "worker_timeout": worker_timeout, "hydro": hydro}
     ctx = Context(outdir=Path(outdir), quick=quick, plan=plan, executor=executor, max_workers=max_workers,
-                  worker_timeout=worker_timeout, log=log)
+                  worker_timeout=worker_timeout, log=log, hydro=bool(hydro), options=dict(options))
     ctx.outdir.mkdir(parents=True, exist_ok=True)
     for name, fn in STAGES:
         if name == "simulation" and plan is None:
             continue
         if progress:
             progress(name)
+        t0 = time.perf_counter()
         fn(ctx)
+        ctx.timings[name] = time.perf_counter() - t0
     return ctx
