@@ -38,9 +38,9 @@ def theory_models(params: dict, *, drive: str, closure: str = "paper", hydro: bo
 
 @dataclass(frozen=True)
 class DensityMaximum:
-    """Where a density profile peaks above the floor: z, nu there, and how sure (simulation: the
-    bin's half width and the block error; `above_floor`: a real peak, not the floor or the lowest
-    bin considered)."""
+    """Where a density profile peaks above the floor: z, nu there, and how sure (simulation: half
+    the smoothing window and the block error; `above_floor`: a real peak, not the floor or the
+    lowest height considered)."""
 
     z: float
     nu: float
@@ -50,24 +50,31 @@ class DensityMaximum:
 
 
 def simulated_density_maximum(points, z_from: float = LAYERING_HEIGHT) -> DensityMaximum | None:
-    """The largest centre density among the bins above z_from (None: no such bins); above_floor
-    says whether it exceeds the lowest of those bins by more than twice their combined error and 5 %.
-    points: columns z_lo, z_hi, nu, nu_err (None when they are not all there)."""
+    """The maximum of the simulated centre density above z_from (bin centres), found on a running
+    mean over max(3 bins, h/10) (h: the profile's own centre of mass), so that the largest of many
+    noisy bins of a flat profile is not taken for a peak. above_floor: the smoothed maximum exceeds
+    the smoothed profile at its lowest height by 5 % and by twice their combined error. z_halfwidth
+    is half the window. points: columns z_lo, z_hi, nu, nu_err (None when they are not all there)."""
     if any(_missing(points, k) for k in ("z_lo", "z_hi", "nu", "nu_err")):
         return None
     z_lo, z_hi = np.asarray(points["z_lo"], float), np.asarray(points["z_hi"], float)
-    nu, err = np.asarray(points["nu"], float), np.asarray(points["nu_err"], float)
-    sel = np.flatnonzero((z_lo >= z_from - 1e-9) & np.isfinite(nu))
-    if sel.size == 0:
+    nu, err = np.asarray(points["nu"], float), np.nan_to_num(np.asarray(points["nu_err"], float))
+    zc = 0.5 * (z_lo + z_hi)
+    keep = (zc >= z_from) & np.isfinite(nu)
+    zc, nu, err, dz = zc[keep], nu[keep], err[keep], (z_hi - z_lo)[keep]
+    if zc.size < 3 or not np.sum(nu) > 0:
         return None
-    i = sel[np.argmax(nu[sel])]
-    first = sel[0]
-    rise = nu[i] - nu[first]
-    spread = np.hypot(err[i], err[first]) if np.isfinite(err[i]) and np.isfinite(err[first]) else 0.0
-    # a maximum worth naming: 2 errors and 5 % above the lowest bin (not the flat top of a layered dense bed)
-    above = bool(i != first and rise > 2.0 * spread and rise > 0.05 * nu[first])
-    return DensityMaximum(z=float(0.5 * (z_lo[i] + z_hi[i])), nu=float(nu[i]), z_halfwidth=float(0.5 * (z_hi[i] - z_lo[i])),
-                          nu_err=float(err[i]), above_floor=above)
+    h = float(np.sum(zc * nu) / np.sum(nu))
+    k = min(zc.size, max(3, int(round(0.1 * h / float(np.median(dz))))))
+    box = np.ones(k) / k
+    mean = np.convolve(nu, box, mode="valid")
+    mean_err = np.sqrt(np.convolve(err**2, box, mode="valid") / k)
+    centre = np.convolve(zc, box, mode="valid")
+    i = int(np.argmax(mean))
+    rise, spread = mean[i] - mean[0], float(np.hypot(mean_err[i], mean_err[0]))
+    above = bool(i > 0 and rise > 2.0 * spread and rise > 0.05 * mean[0])
+    return DensityMaximum(z=float(centre[i]), nu=float(mean[i]), z_halfwidth=0.5 * k * float(np.median(dz)),
+                          nu_err=float(mean_err[i]), above_floor=above)
 
 
 def _missing(points, key) -> bool:
@@ -128,8 +135,9 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
         _mark_maxima(ax, sim, models.get("hydro"), ztop)
         _temperature_panel(axt, sim, models, z)
         axt.set_xlabel(r"$z/\sigma$")
-        note += ("\nLower panel: T per velocity component; the leading order's T0 is uniform. Stars: the density maxima "
-                 "above the floor (simulation: bin centre, z > 2 sigma).")
+        note += "\nLower panel: T per velocity component (the leading order's T0 is uniform).\n" + (
+            "Stars: the density maxima above the floor (simulation: running mean of its bins above z = 2 sigma)."
+            if sim is not None else "Star: the density maximum of the hydrodynamic model above the floor.")
     else:
         ax.set_xlabel(r"$z/\sigma$")
     ax.legend(**(legend or {"loc": "center right"}), frameon=False)

@@ -259,7 +259,7 @@ def fig5_table(df: pd.DataFrame) -> Table:
 
 
 def _kv_table(pairs, tag: str) -> Table:
-    return Table(("", ""), tuple((str(k), str(v)) for k, v in pairs), tag=tag)
+    return Table(("field", "value"), tuple((str(k), str(v)) for k, v in pairs), tag=tag)
 
 
 def _bed_parameters(r) -> dict:
@@ -332,8 +332,8 @@ def _profile_paragraph(ctx, name: str, df: pd.DataFrame) -> str:
     if "z_nu_max" in d:
         z, nu = d["z_nu_max"], d["nu_max"]
         peak = simulated_density_maximum(pts)
-        words = [f"Its density has a maximum above the floor, at z = {fmt(z['sim'], 3)} (bin {z['sim'] - peak.z_halfwidth:g}"
-                 f"-{z['sim'] + peak.z_halfwidth:g}) with nu = {fmt_err(nu['sim'], nu['sim_err'])}"]
+        words = [f"Its density has a maximum above the floor, at z = {fmt(z['sim'], 3)} (running mean over "
+                 f"{2 * peak.z_halfwidth:.3g} sigma) with nu = {fmt_err(nu['sim'], nu['sim_err'])}"]
         ztop = 0.6 * max(ctx.theory[name]["dense"].z_max, ctx.theory[name]["dilute"].z_max)
         for m in models:
             tm = theory_density_maximum(ctx.theory[name][m], ztop)
@@ -341,8 +341,8 @@ def _profile_paragraph(ctx, name: str, df: pd.DataFrame) -> str:
                          else f"the {_title(m)} decays from the floor")
         out.append("; ".join(words) + ".")
     elif pts is not None:
-        out.append(f"Above z = {LAYERING_HEIGHT:g} its density falls with height (no maximum above the floor beyond "
-                   "its layering).")
+        out.append(f"Above z = {LAYERING_HEIGHT:g} (beyond the floor's layering) its density has no maximum: its running "
+                   "mean never rises 5% and two errors above its value there.")
     if pts is not None and "T" in pts:
         dense_bins = pts[(pts["nu"] > 0.2 * pts["nu"].max()) & pts["T"].notna()]  # the sparse top is noise
         if len(dense_bins) > 2:
@@ -389,6 +389,12 @@ def _fig5_paragraphs(df: pd.DataFrame) -> list[str]:
 
 
 # ------------------------------------------------------------------------------------ the report
+def _one_line(error: str | None) -> str:
+    """'invalid configuration:\n  physics.e: ...' -> 'invalid configuration: physics.e: ...'."""
+    head, *rest = (error or "?").splitlines() or ["?"]
+    return " ".join([head.strip()] + ["; ".join(r.strip() for r in rest if r.strip())]).strip()
+
+
 def _failures(ctx) -> list:
     return [] if ctx.sweep is None else list(ctx.sweep.failed)
 
@@ -434,12 +440,12 @@ def _header_sections(ctx) -> list[Section]:
                 status, secs = ("stored (reused from the store, not run now)" if r.ok else "failed (stored)"), "—"
             else:
                 status, secs = r.status, (f"{r.wall_seconds:.1f}" if r.wall_seconds is not None else "—")
-            rows.append((r.name, str(seed), status, secs, (r.error or "").splitlines()[0] if r.error else ""))
+            rows.append((r.name, str(seed), status, secs, _one_line(r.error) if r.error else ""))
         blocks = [Table(("bed", "seed", "status", "seconds", "error"), tuple(rows), tag="beds")]
         failed = _failures(ctx)
         if failed:
             blocks.insert(0, Paragraph(f"{len(failed)} bed(s) failed; they are retried by the next run into this "
-                                       "directory: " + "; ".join(f"{r.name}: {r.error.splitlines()[0] if r.error else '?'}"
+                                       "directory: " + "; ".join(f"{r.name}: {_one_line(r.error)}"
                                                                   for r in failed) + "."))
         sections.append(Section("Beds (seeds, timings)", tuple(blocks)))
     return sections
@@ -466,7 +472,7 @@ def _profile_section(ctx, name: str, df: pd.DataFrame) -> Section:
             blocks.append(Paragraph("Theory values (no simulation in this run):"))
         else:
             failed = [f for f in _failures(ctx) if f.name == name]
-            why = f"the bed failed: {failed[0].error.splitlines()[0] if failed[0].error else '?'}" if failed else \
+            why = f"the bed failed: {_one_line(failed[0].error)}" if failed else \
                 "the plan has no bed for it"
             blocks.append(Paragraph(f"No simulation points: {why}. Theory values only:"))
         blocks.append(comparison_table(df, name))
