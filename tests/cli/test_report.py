@@ -2,7 +2,6 @@
 
 import base64
 import json
-import math
 import re
 from decimal import Decimal
 from html.parser import HTMLParser
@@ -97,7 +96,7 @@ class _Html(HTMLParser):
 
 # ------------------------------------------------------------------------------ the tables are the CSVs
 def test_markdown_tables_equal_comparison_csv(smoke):
-    out, ctx = smoke
+    out, _ = smoke
     tables = md_tables((out / "report.md").read_text())
     rows = pd.read_csv(out / "comparison.csv")
     for name in PROFILE:
@@ -128,7 +127,7 @@ def test_markdown_tables_equal_comparison_csv(smoke):
 
 
 def test_comparison_rows_are_the_measured_and_theory_values(smoke):
-    out, ctx = smoke
+    out, _ = smoke
     rows = pd.read_csv(out / "comparison.csv").set_index(["figure", "quantity"])
     summary = json.loads((out / "summary.json").read_text())
     for name in PROFILE:
@@ -206,7 +205,7 @@ def test_report_lists_version_engine_plan_seeds_and_timings(smoke):
 
 
 def test_second_run_says_the_beds_were_reused(smoke, tmp_path):
-    out, ctx = smoke
+    out, _ = smoke
     reproduce(out, plan="smoke", executor="serial")
     _, beds = md_tables((out / "report.md").read_text())["beds"]
     assert beds and all(b[2].startswith("stored") and b[3] == "—" for b in beds)
@@ -269,7 +268,7 @@ def test_a_model_added_later_appears_by_itself():
 
 # ------------------------------------------------------------------------------ Fig. 1: T(z) panel, maxima
 def test_fig1_temperature_panel_and_density_maxima(smoke):
-    out, ctx = smoke
+    out, _ = smoke
     sim = pd.read_csv(out / "fig1_sim.csv")
     fig = make("fig1", sim=sim, hydro=True)
     ax, axt = fig.axes

@@ -65,7 +65,7 @@ def simulated_density_maximum(points, z_from: float = LAYERING_HEIGHT) -> Densit
     if zc.size < 3 or not np.sum(nu) > 0:
         return None
     h = float(np.sum(zc * nu) / np.sum(nu))
-    k = min(zc.size, max(3, int(round(0.1 * h / float(np.median(dz))))))
+    k = min(zc.size, max(3, round(0.1 * h / float(np.median(dz)))))
     box = np.ones(k) / k
     mean = np.convolve(nu, box, mode="valid")
     mean_err = np.sqrt(np.convolve(err**2, box, mode="valid") / k)

@@ -188,6 +188,8 @@ def _summary(ctx: Context) -> None:
     out["simulation"] = ctx.sim_report if ctx.plan is not None else {"skipped": "theory only",
                                                                      "theory_only": dict(THEORY_ONLY)}
     out["files"] = [str(Path(f).name) for f in ctx.files]
+    out["timings"] = {name: round(seconds, 3) for name, seconds in ctx.timings.items()}  # the stages before this one
+    out["theory_missing"] = ctx.theory_missing
     ctx.summary = _clean(out)
     path = ctx.outdir / "summary.json"
     path.write_text(json.dumps(ctx.summary, indent=2, default=str))

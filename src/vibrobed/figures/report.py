@@ -332,8 +332,8 @@ def _profile_paragraph(ctx, name: str, df: pd.DataFrame) -> str:
     if "z_nu_max" in d:
         z, nu = d["z_nu_max"], d["nu_max"]
         peak = simulated_density_maximum(pts)
-        words = [f"Its density has a maximum above the floor, at z = {fmt(z['sim'], 3)} (running mean over "
-                 f"{2 * peak.z_halfwidth:.3g} sigma) with nu = {fmt_err(nu['sim'], nu['sim_err'])}"]
+        words = [(f"Its density has a maximum above the floor, at z = {fmt(z['sim'], 3)} (running mean over "
+                  f"{2 * peak.z_halfwidth:.3g} sigma) with nu = {fmt_err(nu['sim'], nu['sim_err'])}")]
         ztop = 0.6 * max(ctx.theory[name]["dense"].z_max, ctx.theory[name]["dilute"].z_max)
         for m in models:
             tm = theory_density_maximum(ctx.theory[name][m], ztop)
