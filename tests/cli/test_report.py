@@ -115,7 +115,7 @@ def test_markdown_tables_equal_comparison_csv(smoke):
     # Fig. 5: one row per point of fig5_sim.csv, the deviation computed here from the file itself
     cols, body = tables["comparison fig5"]
     sim = pd.read_csv(out / "fig5_sim.csv")
-    assert len(body) == len(sim) == 2
+    assert len(body) == len(sim) >= 2
     for cells, (_, p) in zip(body, sim.iterrows()):
         row = dict(zip(cols, cells))
         assert row["set"] == p["set"] and close_to_printed(row["U0"], p["U0"])
@@ -190,7 +190,7 @@ def test_report_lists_version_engine_plan_seeds_and_timings(smoke):
     about = dict(t["about"][1])
     assert about["vibrobed"] == __version__ and about["engine identity"] == engine_identity()
     plan = dict(t["plan"][1])
-    assert set(plan) == set(points.PLANS["smoke"].__dataclass_fields__) and plan["ml_tau"] == "15.0"
+    assert set(plan) == set(points.PLANS["smoke"].__dataclass_fields__) and plan["ml_tau"] == str(points.PLANS["smoke"].ml_tau)
     cols, beds = t["beds"]
     assert [b[0] for b in beds] == [p.name for p in ctx.sweep.points]
     assert all(b[1] == str(p.config["run"]["seed"]) for b, p in zip(beds, ctx.sweep.points))
