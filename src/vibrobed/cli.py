@@ -99,7 +99,7 @@ def info() -> None:
 # (tests/cli/test_theory_cli.py checks them against vibrobed.theory).
 CLOSURE_NAMES = ("paper", "verlet-levesque", "henderson", "ideal")
 DRIVE_NAMES = ("symmetric-sawtooth", "asymmetric-sawtooth", "sine")
-MODEL_NAMES = ("dense", "dilute", "hydro")
+MODEL_NAMES = ("dense", "dilute", "hydro", "hydro-aniso")
 SOURCE_NAMES = ("auto", "paper", "rising-floor")
 _THEORY_ROWS = [
     ("T0", "temperature per velocity component"),
@@ -196,7 +196,9 @@ def theory(config, as_json, **options):
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("meaning")
-    for key, meaning in _THEORY_ROWS:
+    rows = _THEORY_ROWS + ([("Tx", "mean horizontal temperature"), ("Ty", "mean vertical temperature")]
+                           if hasattr(sol, "Tx") else [])
+    for key, meaning in rows:
         value = getattr(sol, key)
         table.add_row(key, "nan" if value != value else f"{value:.10g}", meaning)
     console = Console()

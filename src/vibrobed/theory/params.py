@@ -15,7 +15,7 @@ DRIVES: dict[str, float] = {
     "asymmetric-sawtooth": 1.0,
     "sine": 0.5,
 }
-MODELS = ("dense", "dilute", "hydro")
+MODELS = ("dense", "dilute", "hydro", "hydro-aniso")
 
 #: Energy-source models.  "paper": S0 = 2 sqrt(2/pi) T0^(1/2) <U^2> g0(nu0) rho0 (Sunthar & Kumaran;
 #: the floor velocity seen at contact averages to zero).  "rising-floor": every contact happens

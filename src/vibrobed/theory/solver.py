@@ -106,8 +106,8 @@ def evaluate(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", cl
     errors="coerce" returns NaN for those states (and feasible = False).
     """
     model = P.model_name(model)
-    if model == "hydro":
-        raise P.TheoryInputError("model 'hydro' is solved one state at a time: use solve(..., model='hydro')")
+    if model in ("hydro", "hydro-aniso"):
+        raise P.TheoryInputError(f"model {model!r} is solved one state at a time: use solve(..., model={model!r})")
     closure = P.closure_name(closure)
     c = get_closure("ideal" if model == "dilute" else closure)
     N, g, sigma, e, mu = _bed_inputs(N, g, sigma, e, mu)
@@ -325,7 +325,8 @@ def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closu
     (= <U^2>).  `source` selects the energy input: "paper" (the paper's S0 for every drive),
     "rising-floor" (S = N g U0, exact for the asymmetric sawtooth) or "auto" (rising-floor for the
     asymmetric sawtooth, paper otherwise).  model="hydro" solves the steady Navier-Stokes hydrodynamics
-    (hydro.py; extra keywords `top`, `transport`, `rtol`) and returns a HydroSolution.  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
+    (hydro.py; extra keywords `top`, `transport`, `rtol`) and returns a HydroSolution; model="hydro-aniso"
+    adds the two component temperatures Tx, Ty (hydro_aniso.py; also `floor_input`, `nodes`).  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
     cold/heavy for the closure (the message names the coldest admissible T0 and U0).
     """
     for name, val in (("N", N), ("g", g), ("e", e), ("U0", U0), ("U2", U2), ("mu", mu), ("sigma", sigma)):
@@ -337,8 +338,15 @@ def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closu
         from .hydro import solve_hydro
 
         return solve_hydro(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, U2=U2, source=source, **hydro)
+    if P.model_name(model) == "hydro-aniso":  # two component temperatures: hydro_aniso.py
+        if P.drag(mu) is not None:
+            raise P.TheoryInputError("mu (viscous drag) is not in model 'hydro-aniso'; use model 'dense' or 'dilute'")
+        from .hydro_aniso import solve_hydro_aniso
+
+        return solve_hydro_aniso(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, U2=U2, source=source,
+                                 **hydro)
     if hydro:
-        raise P.TheoryInputError(f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/rtol)")
+        raise P.TheoryInputError(f"unknown parameter(s) {sorted(hydro)} (only models 'hydro' and 'hydro-aniso' take top/transport/rtol)")
     st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2, source=source)
     s = {k: float(v) for k, v in st.items() if k != "feasible"}
     warns = tuple(diagnostics(st, closure, model)[0])

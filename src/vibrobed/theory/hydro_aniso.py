@@ -1,0 +1,419 @@
+"""Model `hydro-aniso`: steady granular hydrodynamics with two component temperatures (issue 10).
+
+The floor feeds only the vertical velocity component, so the simulated bed has Ty > Tx (y, here z,
+is vertical).  With an isotropic pressure the integral of dp/dz = -n g ties the mean temperature to
+g h; here the vertical pressure is carried by Ty, so T and h can separate as they do in the
+simulation.  Equations (z up, no mean flow, m = 1, d = 2; T = (Tx + Ty)/2, r = (Ty - Tx)/(Tx + Ty)):
+
+    dPzz/dz = -n g,           Pzz = n Ty + n (Z - 1)(Tx + 3 Ty)/4
+    dqx/dz  = Px,             dqy/dz = Py                   (component energies n Tx/2, n Ty/2)
+    qx = -(Ty/T)(kappa/4 dTx/dz + mu/4 dn/dz),   qy = -(Ty/T)(3 kappa/4 dTy/dz + 3 mu/4 dn/dz)
+    Px, Py = collisional production of n<cx^2>/2, n<cz^2>/2 for an anisotropic Gaussian:
+    Px + Py = -Gamma (the cooling of model `hydro` times a factor 1 + 3 r^2/16 + ...),
+    Px - Py = 2 K r (1+e)(7-3e)/8 + O(r^3),  K = sqrt(pi) sigma chi n^2 T^(3/2)
+
+* Pressure: the Enskog collisional transfer for an anisotropic Gaussian is (Z - 1) n (T delta_ij +
+  (T_ij - T delta_ij)/2) in d = 2 (the angular average of (k.T.k) k_i k_j), with the closure's
+  Z = 1 + 2 nu g0 as in `hydro` and the dense model (so that the isotropic limit is theirs).
+* Production: the Boltzmann-Enskog collision integral of v_i v_j for a Gaussian with temperatures
+  Tx, Ty reduces to one angular integral, evaluated here as a power series in r (`gaussian_production`);
+  its linear exchange rate (1+e)(7-3e)/8 is the d = 2 value of BDKS's nu_eta* = (3 - 3e + 2d)(1+e)/(4d)
+  at the Maxwellian level (d = 3: (1+e)(3-e)/4).  The trace is scaled by the Sonine factor 1 + 3 a2/16
+  of model `hydro`.  Both are checked against a Monte Carlo of the collision integral (tests).
+* Fluxes: Grad's 13-moment closure S_ijk = (2/(d+2))(q_i d_jk + q_j d_ik + q_k d_ij) gives the
+  vertical fluxes of the x- and z-energies as 1/4 and 3/4 of q; each component's flux is driven by the
+  gradient of its own temperature, with the prefactor n Ty of vertical streaming (a relaxation model
+  of the third moments of an anisotropic Gaussian under gravity gives S_xxz ~ -n Ty dTx/dz,
+  S_zzz ~ -3 n Ty dTy/dz, gravity cancelling against hydrostatics).  kappa, mu: transport.py at the
+  mean T.  In the isotropic limit the fluxes add up to model `hydro`'s q = -kappa T' - mu n'.
+* Floor, z = 0: qx = 0 (a smooth floor does not change cx), qy = S, the floor input (one function
+  argument `floor_input`; by default the input of model `hydro` evaluated with the vertical
+  temperature).  Top: qx, qy -> 0 (or the Knudsen cut, as `hydro`).  Mass: int n dz = N.
+
+Method: the column mass m above z is the independent variable (as hydro.py), so Pzz = g m exactly
+and mass conservation holds by construction; in x = ln(N/m) the six equations for ln Tx, ln Ty, ln nu,
+qx, qy, z are a two-point boundary-value problem (floor: qx = 0, qy = S, Pzz = N g, z = 0; top:
+qx = qy = 0).  Shooting from the floor, as hydro.py does, fails here: the anisotropy relaxes over
+about a mean free path and its growing mode makes the top conditions jump between runaways (Tx -> 0
+or Ty -> 0) for floor values 1e-2 apart.  So the problem is solved by collocation (scipy solve_bvp,
+4th order, residual tolerance `rtol`), first below the Knudsen point from the leading-order state,
+then continued to m = 1e-9 N (the Navier-Stokes top of hydro.py).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from . import params as P
+from .hydro import M_TOP, SQRT2, TOPS, HydroError, HydroSolution
+from .rest import rest_height
+from .transport import Coefficients, sonine_a2
+
+#: Degree of the power series in r of the Gaussian production (|r| <= 0.4: < 1e-8 relative).
+SERIES_DEGREE = 17
+SQRTPI = math.sqrt(math.pi)
+
+FloorInput = Callable[[float, float, float], float]
+
+
+def _binom(p: float, k: int) -> float:
+    out = 1.0
+    for j in range(k):
+        out *= (p - j) / (j + 1)
+    return out
+
+
+def _mean_cos_power(k: int) -> float:
+    """<cos^k phi> over a uniform angle."""
+    return 0.0 if k % 2 else math.comb(k, k // 2) / 2.0**k
+
+
+def _weighted_series(p: float, degree: int) -> np.ndarray:
+    """Coefficients c_k of <cos^2 theta (1 - r cos 2 theta)^p> = sum c_k r^k."""
+    return np.array([_binom(p, k) * (-1.0) ** k * 0.5 * (_mean_cos_power(k) + _mean_cos_power(k + 1))
+                     for k in range(degree + 1)])
+
+
+def production_series(e: float, degree: int = SERIES_DEGREE) -> np.ndarray:
+    """Power series in r of Px/K for an anisotropic Gaussian (Py/K is the same series at -r).
+
+    Px/K = (1+e)^2 <cos^2 (1-r c)^(3/2)> - 2 (1+e)(1-r) <cos^2 (1-r c)^(1/2)>, c = cos 2 theta,
+    from the collision integral of v_x^2/2 with g ~ N(0, 2 diag(Tx, Ty)):
+    <Theta(w) w^3> = sqrt(2/pi) s^3 and <Theta(w) w^2 g> = (Sigma k / s^2) <Theta(w) w^3>, w = k.g.
+    """
+    a = _weighted_series(1.5, degree)
+    b = _weighted_series(0.5, degree)
+    b_times_1_minus_r = b.copy()
+    b_times_1_minus_r[1:] -= b[:-1]
+    return (1.0 + e) ** 2 * a - 2.0 * (1.0 + e) * b_times_1_minus_r
+
+
+def exchange_rate(e: float) -> float:
+    """Linear anisotropy exchange (d(Px - Py)/dr at r = 0, over 2K): (1+e)(7-3e)/8 in d = 2."""
+    return (1.0 + e) * (7.0 - 3.0 * e) / 8.0
+
+
+def _polyval(x, c):
+    out = c[-1] + 0.0 * x
+    for ck in c[-2::-1]:
+        out = out * x + ck
+    return out
+
+
+class GaussianProduction:
+    """(Px, Py): collisional production of n<cx^2>/2 and n<cz^2>/2 for an anisotropic Gaussian
+    (Boltzmann-Enskog with contact value chi; vectorised).  `sonine` scales the trace Px + Py (the
+    cooling), leaving the exchange Px - Py alone."""
+
+    def __init__(self, e: float, degree: int = SERIES_DEGREE):
+        c = production_series(e, degree)
+        self.even, self.odd = c[0::2].copy(), c[1::2].copy()  # Px/K = E(r^2) + r O(r^2); Py/K = E - r O
+
+    def __call__(self, Tx, Ty, n, chi, sigma=1.0, sonine=1.0):
+        T = 0.5 * (Tx + Ty)
+        r = (Ty - Tx) / (Tx + Ty)
+        K = SQRTPI * sigma * chi * n * n * T * np.sqrt(T)
+        u = r * r
+        half_trace = sonine * _polyval(u, self.even)
+        half_diff = r * _polyval(u, self.odd)
+        return K * (half_trace + half_diff), K * (half_trace - half_diff)
+
+
+def gaussian_production(Tx, Ty, n, chi, e, sigma=1.0):
+    """(Px, Py) of GaussianProduction, without the Sonine correction."""
+    return GaussianProduction(e)(np.asarray(Tx, float), np.asarray(Ty, float), np.asarray(n, float),
+                                 np.asarray(chi, float), sigma)
+
+
+def leading_floor_input(U2: float) -> FloorInput:
+    """The floor input of model `hydro` (the paper's S0 with the local floor values), seen by the
+    vertical component: S = 2 sqrt(2/pi) Ty^(1/2) <U^2> chi0 n0."""
+    k = 2.0 * math.sqrt(2.0 / math.pi) * U2
+    return lambda Ty, n0, chi0: k * math.sqrt(Ty) * chi0 * n0
+
+
+def rising_floor_input(N: float, g: float, U0: float) -> FloorInput:
+    """The exact input of the asymmetric sawtooth, S = N g U0 (every contact at floor speed +U0)."""
+    S = N * g * U0
+    return lambda Ty, n0, chi0: S
+
+
+class _AnisoProblem:
+    """The ODEs in x = ln(N/m) (x = 0 at the floor) for y = (ln Tx, ln Ty, ln nu, qx/q_scale, qy/q_scale,
+    z/z_scale), vectorised."""
+
+    def __init__(self, N, g, e, sigma, closure, dense_transport):
+        from .closures import get_closure
+
+        self.N, self.g, self.e, self.sigma = N, g, e, sigma
+        self.c = get_closure(closure)
+        self.coef = Coefficients(e)
+        self.sonine = 1.0 + 3.0 * sonine_a2(e) / 16.0
+        self.gaussian = GaussianProduction(e)
+        self.dense = dense_transport
+        self.nu_lim = self.c.nu_limit if not self.c.ideal_gas_eos else math.inf
+        self.area = math.pi * sigma * sigma / 4.0
+        self.isothermal = False  # the Knudsen top above the cut
+        self.q_scale = self.z_scale = 1.0  # y[3:5] = q / q_scale, y[5] = z / z_scale
+
+    def pressure(self, nu, Tx, Ty):
+        """Pzz = (nu Ty + (f(nu) - nu)(Tx + 3 Ty)/4) / area."""
+        st = self.c.state(nu)
+        return (nu * Ty + (st.f - nu) * 0.25 * (Tx + 3.0 * Ty)) / self.area
+
+    def production(self, Tx, Ty, n, chi):
+        """(Px, Py) with the Sonine-corrected trace (vectorised)."""
+        return self.gaussian(Tx, Ty, n, chi, self.sigma, self.sonine)
+
+    def transport(self, nu, n, T, chi, dchi):
+        """(kappa, mu) of transport.py, vectorised (its reduced coefficients times its scales)."""
+        ks, ms, _ = self.coef.reduced(nu, chi, dchi, self.dense)
+        kappa0 = 2.0 * np.sqrt(T) / (SQRTPI * self.sigma)  # transport.scales
+        return kappa0 * ks, T * kappa0 * ms / n
+
+    def rhs(self, x, y):
+        m = self.N * np.exp(-x)
+        Tx, Ty = np.exp(y[0]), np.exp(y[1])
+        nu = np.minimum(np.exp(y[2]), NU_CAP * self.nu_lim)
+        st = self.c.state(nu)
+        n = nu / self.area
+        Tw = 0.25 * (Tx + 3.0 * Ty)
+        fx = st.f - nu
+        F_Tx, F_Ty = 0.25 * fx, nu + 0.75 * fx
+        F_nu = Ty + (st.df - 1.0) * Tw
+        ag = self.area * self.g
+        if self.isothermal:
+            Tx_m = Ty_m = dqx = dqy = 0.0 * x
+        else:
+            T = 0.5 * (Tx + Ty)
+            kappa, mu = self.transport(nu, n, T, st.g0, st.dg0)
+            w = Ty / T
+            kx, ky = 0.25 * kappa * w, 0.75 * kappa * w
+            cx, cy = 0.25 * mu * w / (self.area * F_nu), 0.75 * mu * w / (self.area * F_nu)
+            # q/n = kappa_c T_m + mu_c n_m (d/dz = -n d/dm), with n_m from Pzz = g m
+            b1 = self.q_scale * y[3] / n - cx * ag
+            b2 = self.q_scale * y[4] / n - cy * ag
+            a11, a12 = kx - cx * F_Tx, -cx * F_Ty
+            a21, a22 = -cy * F_Tx, ky - cy * F_Ty
+            det = a11 * a22 - a12 * a21
+            Tx_m = (b1 * a22 - a12 * b2) / det
+            Ty_m = (a11 * b2 - a21 * b1) / det
+            Px, Py = self.production(Tx, Ty, n, st.g0)
+            dqx, dqy = -Px / (n * self.q_scale), -Py / (n * self.q_scale)  # dq/dm = -(1/n) dq/dz
+        nu_m = (ag - F_Tx * Tx_m - F_Ty * Ty_m) / F_nu
+        # d/dx = -m d/dm
+        return -m * np.array([Tx_m / Tx, Ty_m / Ty, nu_m / nu, dqx, dqy, -1.0 / (n * self.z_scale)])
+
+
+#: Area fractions are capped at this fraction of the closure's limit inside Newton iterations.
+NU_CAP = 0.9999
+
+
+@dataclass(frozen=True)
+class HydroAnisoSolution(HydroSolution):
+    """Steady state of model `hydro-aniso` (see HydroSolution for the shared fields).
+
+    Tx, Ty: number-weighted mean component temperatures (T = (Tx + Ty)/2); Tx_floor, Ty_floor: at
+    z = 0; qx_top, qy_top: residual component fluxes at the top (solver tolerance);
+    pressure_term: <(Z - 1)(Tx + 3 Ty)/4> (the Enskog part of g h = <Ty> + pressure_term).
+    """
+
+    Tx: float = math.nan
+    Ty: float = math.nan
+    Tx_floor: float = math.nan
+    Ty_floor: float = math.nan
+    qx_top: float = math.nan
+    pressure_term: float = math.nan
+    model: str = "hydro-aniso"
+    Tx_samples: np.ndarray = field(default=None, repr=False, compare=False)
+    Ty_samples: np.ndarray = field(default=None, repr=False, compare=False)
+    qx_samples: np.ndarray = field(default=None, repr=False, compare=False)
+
+    def temperature_x(self, z):
+        """Horizontal temperature Tx(z) (vectorised)."""
+        return self._interp(z, self.Tx_samples, log=True)
+
+    def temperature_y(self, z):
+        """Vertical temperature Ty(z) (vectorised)."""
+        return self._interp(z, self.Ty_samples, log=True)
+
+    def flux_x(self, z):
+        """Vertical flux of the horizontal energy n Tx/2 (vectorised); the vertical one is flux - flux_x."""
+        return self._interp(z, self.qx_samples)
+
+
+
+
+def _initial_guess(pb: _AnisoProblem, x, T0, S0):
+    """Isothermal profile at the leading-order T0 with the bulk (Grad) anisotropy, q falling with m."""
+    r = 2.0 * (1.0 - pb.e) / (7.0 - 3.0 * pb.e)  # Px = Py/3: the local balance of Grad's closure
+    Tx, Ty = T0 * (1.0 - r), T0 * (1.0 + r)
+    m = pb.N * np.exp(-x)
+    nu = np.array([_isotropic_nu(pb, pb.area * pb.g * mk / T0) for mk in m])
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (m[1:] / nu[1:] + m[:-1] / nu[:-1]) * np.diff(x))]) * pb.area
+    return np.vstack([np.full_like(x, math.log(Tx)), np.full_like(x, math.log(Ty)), np.log(nu),
+                      0.25 * (S0 / pb.q_scale) * (m / pb.N) * (1.0 - m / pb.N), 0.75 * (S0 / pb.q_scale) * (m / pb.N),
+                      z / pb.z_scale])
+
+
+def _isotropic_nu(pb, target):
+    from .hydro import _invert_f
+
+    nu = _invert_f(pb.c, target, pb.nu_lim)
+    return nu if math.isfinite(nu) else NU_CAP * pb.nu_lim
+
+
+def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", U2=None,
+                      source="auto", top="navier-stokes", transport="enskog", rtol=1e-6,
+                      floor_input: FloorInput | None = None, nodes: int = 120) -> HydroAnisoSolution:
+    """Solve model `hydro-aniso` for one bed (module docstring; docs/theory.md).
+
+    floor_input: None (the input of model `hydro`, see `source`, with the vertical temperature), or a
+    callable floor_input(Ty_floor, n0, chi0) -> S, the energy input per unit width for the vertical
+    temperature, number density and contact value at the floor.  rtol: tolerance of the collocation
+    solver (scipy solve_bvp); nodes: its initial mesh.
+    """
+    from scipy.integrate import solve_bvp
+
+    from .solver import InfeasibleBedError, solve
+
+    N = float(P.positive("N", N, "disks per unit width"))
+    g = float(P.positive("g", g, "gravity; it confines the bed"))
+    sigma = float(P.positive("sigma", sigma, "disk diameter"))
+    if e is None:
+        raise P.TheoryInputError("e (coefficient of restitution, in (0, 1)) is required for model 'hydro-aniso'")
+    e = float(P.restitution(e))
+    if e >= 1.0:
+        raise P.TheoryInputError("e = 1 has no steady state in model 'hydro-aniso' (nothing dissipates); use e in (0, 1)")
+    closure = P.closure_name(closure)
+    top = P.choice("top", top, TOPS)
+    transport = P.choice("transport", transport, ("enskog", "dilute"))
+    rtol = float(P.positive("rtol", rtol, "collocation tolerance"))
+    if isinstance(nodes, bool) or not isinstance(nodes, int) or nodes < 12:
+        raise P.TheoryInputError(f"nodes (initial collocation mesh) must be an integer >= 12, got {nodes!r}")
+    U0, U2 = P.mean_square_floor_velocity(U0, U2, drive)
+    U0, U2 = float(U0), float(U2)
+    src = P.source_name(source, drive)
+    if floor_input is None:
+        floor_input = rising_floor_input(N, g, U0) if src == "rising-floor" else leading_floor_input(U2)
+        floor_name = src
+    elif callable(floor_input):
+        floor_name = getattr(floor_input, "__name__", "custom")
+    else:
+        raise P.TheoryInputError(f"floor_input must be None or a callable (Ty, n0, chi0) -> S, got {floor_input!r}")
+
+    pb = _AnisoProblem(N, g, e, sigma, closure, transport == "enskog")
+    try:
+        lead = solve(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, source=source)
+    except InfeasibleBedError:
+        lead = None
+    guess = lead if lead is not None else solve(N, g, e, U0, sigma=sigma, drive=drive, model="dilute", source=source)
+    T0, S0 = guess.T0, guess.S
+
+    x_top = -math.log(M_TOP)
+    if top == "knudsen" and 1.0 / (2.0 * SQRT2 * sigma) >= 0.5 * N:
+        raise HydroError(f"top 'knudsen': half the bed (N sigma = {N * sigma:g}) or more is above the Knudsen point;"
+                         " use top 'navier-stokes'")
+    ag_N = pb.area * g * N
+
+    def bc(ya, yb):
+        Tx, Ty, nu = math.exp(ya[0]), math.exp(ya[1]), min(math.exp(ya[2]), NU_CAP * pb.nu_lim)
+        n0 = nu / pb.area
+        S = floor_input(Ty, n0, float(pb.c.state(nu).g0))
+        return np.array([ya[3], ya[4] - S / S0, pb.pressure(nu, Tx, Ty) * pb.area / ag_N - 1.0, ya[5], yb[3], yb[4]])
+
+    pb.q_scale, pb.z_scale = S0, T0 / g
+
+    def collocate(x, y, stage):
+        with np.errstate(all="ignore"):  # Newton's trial steps may leave the physical range; judged below
+            out = solve_bvp(pb.rhs, bc, x, y, tol=rtol, bc_tol=rtol, max_nodes=50000)
+        if not out.success:
+            raise HydroError(f"model 'hydro-aniso': no steady profile found for N = {N:g}, g = {g:g}, e = {e:g},"
+                             f" U0 = {U0:g} ({stage}: {out.message}); the bed may be too cold/heavy for closure"
+                             f" {closure!r} (as in model 'hydro'), or too rarefied")
+        return out
+
+    # 1. the bed below the Knudsen point, from the leading order; 2. (Navier-Stokes top) continued to m_top
+    x_K = math.log(N / min(0.5 * N, 1.0 / (2.0 * SQRT2 * sigma)))
+    x = np.linspace(0.0, x_K, nodes // 3)
+    sol = collocate(x, _initial_guess(pb, x, T0, S0), "below the Knudsen point")
+    if top == "navier-stokes":
+        x = np.concatenate([sol.x, np.linspace(x_K, x_top, 30)[1:]])
+        y = sol.sol(np.minimum(x, x_K))
+        above = x > x_K
+        y[3:5, above] = 0.0
+        y[5, above] = y[5, ~above][-1] + (x[above] - x_K) * np.exp(y[1, above]) / (g * pb.z_scale)
+        sol = collocate(x, y, "the rarefied top")
+    x_end = sol.x[-1]
+    xs = np.linspace(0.0, x_end, 4001)
+    Y = sol.sol(xs)
+    parts_x, parts_y = [xs], [Y]
+    if top == "knudsen":  # isothermal above the cut, with the anisotropy frozen
+        from scipy.integrate import solve_ivp
+
+        pb.isothermal = True
+        iso = solve_ivp(pb.rhs, (x_end, x_top), Y[:, -1], method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+        pb.isothermal = False
+        x2 = np.linspace(x_end, x_top, 1001)
+        parts_x.append(x2[1:])
+        parts_y.append(iso.sol(x2)[:, 1:])
+    meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, top=top,
+                T0_leading=math.nan if lead is None else lead.T0)
+    return _solution(pb, np.concatenate(parts_x), np.concatenate(parts_y, axis=1), x_end, floor_input, meta)
+
+
+def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSolution:
+    """Mean values, integrals and samples of a solved profile (x = ln(N/m) increasing; conduction up to
+    x_end, isothermal above)."""
+    from scipy.integrate import simpson
+
+    N, g, e, sigma = pb.N, pb.g, pb.e, pb.sigma
+    m = N * np.exp(-x)
+    Tx, Ty, nu = np.exp(Y[0]), np.exp(Y[1]), np.exp(Y[2])
+    qx, qy, z = Y[3] * pb.q_scale, Y[4] * pb.q_scale, Y[5] * pb.z_scale
+    st = pb.c.state(nu)
+    Tw = 0.25 * (Tx + 3.0 * Ty)
+    T = 0.5 * (Tx + Ty)
+    m_top = m[-1]
+
+    def mass_mean(v):  # (1/N) int v dm over the whole column; isothermal above m_top
+        return (simpson(v * m, x=x) + v[-1] * m_top) / N
+
+    Tx_mean, Ty_mean = mass_mean(Tx), mass_mean(Ty)
+    T_mean = 0.5 * (Tx_mean + Ty_mean)
+    h = (simpson(z * m, x=x) + (z[-1] + Ty[-1] / g) * m_top) / N
+    pressure_term = mass_mean((st.Z - 1.0) * Tw)
+    n = nu / pb.area
+    nu0 = float(nu[0])
+    S = float(floor_input(float(Ty[0]), nu0 / pb.area, float(pb.c.state(nu0).g0)))
+    # the dissipation, integrated on the profile (dz = m dx / n): S - D checks the energy balance
+    Px, Py = pb.production(Tx, Ty, n, st.g0)
+    conducting = x <= x_end  # (the Knudsen top dissipates nothing above its cut)
+    D = float(simpson((-(Px + Py) * m / n)[conducting], x=x[conducting]))
+    q = qx + qy
+    i_min = int(np.argmin(T))
+    h0 = float(rest_height(N, sigma))
+    U0, U2 = meta["U0"], meta["U2"]
+    eps = U0**2 / T_mean
+    warns = []
+    if eps > 0.5:
+        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order, leading-order floor input)")
+    if nu0 > 0.70:
+        warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
+    r_max = float(np.max(np.abs((Ty - Tx) / (Tx + Ty))))
+    if r_max > 0.4:
+        warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
+    return HydroAnisoSolution(
+        N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
+        source=meta["source"], top=meta["top"], T=float(T_mean), T_floor=float(T[0]), T_min=float(T[i_min]),
+        z_T_min=float(z[i_min]), nu0=nu0, rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma,
+        S=S, D=D, q_top=float(q[-1]), Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)), epsilon=eps,
+        T0_leading=meta["T0_leading"], knudsen_mass=1.0 / (2.0 * SQRT2 * sigma),
+        warnings=tuple(warns), z_samples=z, nu_samples=nu, T_samples=T, q_samples=q, m_samples=m,
+        Tx=float(Tx_mean), Ty=float(Ty_mean), Tx_floor=float(Tx[0]), Ty_floor=float(Ty[0]), qx_top=float(qx[-1]),
+        pressure_term=float(pressure_term), Tx_samples=Tx, Ty_samples=Ty, qx_samples=qx,
+    )
