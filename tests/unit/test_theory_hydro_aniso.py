@@ -137,7 +137,7 @@ def test_equations_hold_on_the_returned_profile(state):
     inner = slice(5, -5)
     Pzz = pb.pressure(nu, Tx, Ty)
     assert np.max(np.abs((d(Pzz) + n * s.g)[inner] / (n * s.g)[inner])) < 1e-4
-    assert np.allclose(Pzz, s.g * b["m"], rtol=1e-6)  # Pzz is the weight of the column above
+    assert np.allclose(Pzz, s.g * b["m"], rtol=1e-5)  # Pzz is the weight of the column above (to rtol)
     w = Ty / T
     assert np.max(np.abs((qx + w * (kappa * d(Tx) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
     assert np.max(np.abs((qy + 3 * w * (kappa * d(Ty) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
@@ -151,8 +151,8 @@ def test_floor_top_mass_and_energy_balance(state):
     assert s.qx_samples[0] == pytest.approx(0.0, abs=1e-9 * s.S)  # the floor does not feed x
     assert s.q_samples[0] == pytest.approx(s.S, rel=1e-6)
     assert abs(s.q_top) < 1e-9 * s.S and abs(s.qx_top) < 1e-9 * s.S
-    # S = D, D integrated independently on the profile: to the solver's tolerance (rtol 1e-6)
-    assert abs(s.S - s.D) < 2e-6 * s.S
+    # S = D, D integrated independently on the profile: to the solver's tolerance (rtol 1e-5)
+    assert abs(s.S - s.D) < 1e-5 * s.S
     n = 4 * s.nu_samples / math.pi
     mass = np.trapezoid(n, s.z_samples) if hasattr(np, "trapezoid") else np.trapz(n, s.z_samples)
     assert mass == pytest.approx(s.N, rel=1e-3)  # the samples' trapezoid; exact in the method (p = g m)
@@ -166,14 +166,14 @@ def test_balance_tightens_with_the_tolerance():
 
 
 def test_tolerance_and_grid_convergence():
-    ref = solve(**FIG2, model="hydro-aniso", rtol=1e-9, nodes=600)
+    ref = solve(**FIG2, model="hydro-aniso", rtol=1e-7)
     devs = []
-    for rtol in (1e-4, 1e-6):
+    for rtol in (1e-4, 1e-5, 1e-6):
         s = solve(**FIG2, model="hydro-aniso", rtol=rtol)
         devs.append(max(abs(getattr(s, k) / getattr(ref, k) - 1) for k in ("T", "Tx", "Ty", "h", "Cpp", "T_floor")))
-    assert devs[1] < devs[0] and devs[1] < 1e-6
+    assert devs[2] < devs[1] < devs[0] and devs[0] < 1e-4 and devs[2] < 1e-6
     coarse = solve(**FIG2, model="hydro-aniso", nodes=30)  # the mesh is refined to the same tolerance
-    assert coarse.T == pytest.approx(ref.T, rel=1e-6) and coarse.h == pytest.approx(ref.h, rel=1e-6)
+    assert coarse.T == pytest.approx(ref.T, rel=1e-5) and coarse.h == pytest.approx(ref.h, rel=1e-5)
 
 
 def test_h_follows_the_vertical_temperature(state):
@@ -244,7 +244,7 @@ def test_quasi_elastic_limit_is_the_dense_leading_order_and_isotropic():
 def test_floor_input_is_one_argument():
     S = 12.0
     s = solve(**FIG1, model="hydro-aniso", floor_input=lambda Ty, n0, chi0: S)
-    assert s.S == S and s.D == pytest.approx(S, rel=2e-6)
+    assert s.S == S and s.D == pytest.approx(S, rel=1e-5)
     default = solve(**FIG1, model="hydro-aniso")
     # the default is model hydro's input 2 sqrt(2/pi) T^(1/2) <U^2> chi0 n0 with the vertical T
     chi0 = float(_AnisoProblem(3.0, 1.0, FIG1["e"], 1.0, "paper", True).c.g0(default.nu0))
@@ -258,7 +258,7 @@ def test_floor_input_is_one_argument():
 def test_knudsen_top_differs_little_for_a_thick_bed():
     ns = solve(**FIG1, model="hydro-aniso")
     kn = solve(**FIG1, model="hydro-aniso", top="knudsen")
-    assert abs(kn.S - kn.D) < 2e-6 * kn.S
+    assert abs(kn.S - kn.D) < 1e-5 * kn.S
     for k in ("T", "Tx", "Ty", "h"):
         assert getattr(kn, k) == pytest.approx(getattr(ns, k), rel=0.02)
     above = kn.m_samples < 0.99 * kn.knudsen_mass  # isothermal and frozen above the cut

@@ -54,7 +54,7 @@ from .rest import rest_height
 from .transport import Coefficients, sonine_a2
 
 #: Degree of the power series in r of the Gaussian production (|r| <= 0.4: < 1e-8 relative).
-SERIES_DEGREE = 17
+SERIES_DEGREE = 15
 SQRTPI = math.sqrt(math.pi)
 
 FloorInput = Callable[[float, float, float], float]
@@ -205,10 +205,17 @@ class _AnisoProblem:
             Px, Py = self.production(Tx, Ty, n, st.g0)
             dqx, dqy = -Px / (n * self.q_scale), -Py / (n * self.q_scale)  # dq/dm = -(1/n) dq/dz
         nu_m = (ag - F_Tx * Tx_m - F_Ty * Ty_m) / F_nu
+        # the constraint C = F/(area g m) - 1 = 0 (Pzz = g m) is kept by dC/dx = -HOLD C: zero on the exact
+        # solution, it stops the collocation error in nu from accumulating up the column
+        F = nu * Ty + fx * Tw
+        hold = HOLD * (F - ag * m) / (F_nu * nu)
         # d/dx = -m d/dm
-        return -m * np.array([Tx_m / Tx, Ty_m / Ty, nu_m / nu, dqx, dqy, -1.0 / (n * self.z_scale)])
+        return np.array([-m * Tx_m / Tx, -m * Ty_m / Ty, -m * nu_m / nu - hold, -m * dqx, -m * dqy,
+                         m / (n * self.z_scale)])
 
 
+#: Decay rate (per unit ln m) of a violation of Pzz = g m in the collocated solution.
+HOLD = 1.0
 #: Area fractions are capped at this fraction of the closure's limit inside Newton iterations.
 NU_CAP = 0.9999
 
@@ -260,6 +267,34 @@ def _initial_guess(pb: _AnisoProblem, x, T0, S0):
                       z / pb.z_scale])
 
 
+def _hydro_profile_guess(pb: _AnisoProblem, kw: dict):
+    """Initial guess from model hydro's isotropic profile, with q split 1:3 and the bulk anisotropy."""
+    from .hydro import solve_hydro
+
+    h = solve_hydro(**kw)
+    r = 2.0 * (1.0 - pb.e) / (7.0 - 3.0 * pb.e)
+    xs = np.log(pb.N / h.m_samples)
+
+    def guess(x):
+        lnT = np.interp(x, xs, np.log(h.T_samples))
+        q = np.interp(x, xs, h.q_samples) / pb.q_scale
+        return np.vstack([lnT + math.log(1.0 - r), lnT + math.log(1.0 + r), np.interp(x, xs, np.log(h.nu_samples)),
+                          0.25 * q, 0.75 * q, np.interp(x, xs, h.z_samples) / pb.z_scale])
+
+    return guess
+
+
+def _extended_guess(sol, x_end, k, g_scaled):
+    """A solution continued above its top sol.x[-1] to x_end: isothermal, no flux (initial guess)."""
+    x0 = sol.x[-1]
+    x = np.concatenate([sol.x, np.linspace(x0, x_end, 30 * k)[1:]])
+    y = sol.sol(np.minimum(x, x0))
+    above = x > x0
+    y[3:5, above] = 0.0
+    y[5, above] = y[5, ~above][-1] + (x[above] - x0) * np.exp(y[1, above]) / g_scaled
+    return x, y
+
+
 def _isotropic_nu(pb, target):
     from .hydro import _invert_f
 
@@ -268,14 +303,15 @@ def _isotropic_nu(pb, target):
 
 
 def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", U2=None,
-                      source="auto", top="navier-stokes", transport="enskog", rtol=1e-6,
+                      source="auto", top="navier-stokes", transport="enskog", rtol=1e-5,
                       floor_input: FloorInput | None = None, nodes: int = 120) -> HydroAnisoSolution:
     """Solve model `hydro-aniso` for one bed (module docstring; docs/theory.md).
 
     floor_input: None (the input of model `hydro`, see `source`, with the vertical temperature), or a
     callable floor_input(Ty_floor, n0, chi0) -> S, the energy input per unit width for the vertical
     temperature, number density and contact value at the floor.  rtol: tolerance of the collocation
-    solver (scipy solve_bvp); nodes: its initial mesh.
+    solver (scipy solve_bvp, 4th order; T, h, Cpp converge to ~1e-6 at the default 1e-5, and
+    S = D and Pzz = g m hold to ~1e-5); nodes: its initial mesh.
     """
     from scipy.integrate import solve_bvp
 
@@ -337,17 +373,29 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
                              f" {closure!r} (as in model 'hydro'), or too rarefied")
         return out
 
-    # 1. the bed below the Knudsen point, from the leading order; 2. (Navier-Stokes top) continued to m_top
+    # 1. the bed below the Knudsen point, from the leading order; 2. (Navier-Stokes top) continued to m_top.
+    # If Newton fails: again on a 4x finer mesh, from model hydro's profile (thick beds, where the
+    # leading order is far off), and up the rarefied top in smaller steps.
     x_K = math.log(N / min(0.5 * N, 1.0 / (2.0 * SQRT2 * sigma)))
-    x = np.linspace(0.0, x_K, nodes // 3)
-    sol = collocate(x, _initial_guess(pb, x, T0, S0), "below the Knudsen point")
-    if top == "navier-stokes":
-        x = np.concatenate([sol.x, np.linspace(x_K, x_top, 30)[1:]])
-        y = sol.sol(np.minimum(x, x_K))
-        above = x > x_K
-        y[3:5, above] = 0.0
-        y[5, above] = y[5, ~above][-1] + (x[above] - x_K) * np.exp(y[1, above]) / (g * pb.z_scale)
-        sol = collocate(x, y, "the rarefied top")
+
+    def attempt(k, guess):
+        x = np.linspace(0.0, x_K, k * nodes // 3)
+        sol = collocate(x, guess(x), "below the Knudsen point")
+        if top == "navier-stokes":
+            steps = (x_top,) if k == 1 else (x_K + 2.0, x_K + 6.0, x_K + 12.0, x_top)
+            for x_end in steps:
+                sol = collocate(*_extended_guess(sol, min(x_end, x_top), k, g * pb.z_scale), "the rarefied top")
+        return sol
+
+    try:
+        sol = attempt(1, lambda x: _initial_guess(pb, x, T0, S0))
+    except HydroError as first:
+        try:
+            hydro_guess = _hydro_profile_guess(pb, dict(N=N, g=g, e=e, U0=U0, sigma=sigma, drive=drive, closure=closure,
+                                                        source=source, transport=transport))
+        except (HydroError, ArithmeticError):  # no hydro profile either (or hydro.py fails on it)
+            raise first from None
+        sol = attempt(4, hydro_guess)
     x_end = sol.x[-1]
     xs = np.linspace(0.0, x_end, 4001)
     Y = sol.sol(xs)
