@@ -30,10 +30,10 @@ FIG2 = dict(N=3.0, g=1.0, e=0.905504, U0=1.0)  # dense bed of Fig. 2
 CENTRAL = dict(N=3.2, g=1.0, e=0.95, U0=1.0)
 
 
-@pytest.fixture(scope="module", params=["fig1", "fig2", "central"])
+@pytest.fixture(scope="module", params=["fig1", "fig2", "central", "fig1-grad-split"])
 def state(request):
-    kw = {"fig1": FIG1, "fig2": FIG2, "central": CENTRAL}[request.param]
-    return solve(**kw, model="hydro-aniso")
+    kw = {"fig1": FIG1, "fig2": FIG2, "central": CENTRAL, "fig1-grad-split": FIG1}[request.param]
+    return solve(**kw, model="hydro-aniso", flux="grad-split" if request.param.endswith("split") else "moment")
 
 
 # --- the collision integral ---------------------------------------------------------------------
@@ -125,7 +125,7 @@ def _bulk(s):
 def test_equations_hold_on_the_returned_profile(state):
     s = state
     b = _bulk(s)
-    pb = _AnisoProblem(s.N, s.g, s.e, s.sigma, s.closure, True)
+    pb = _AnisoProblem(s.N, s.g, s.e, s.sigma, s.closure, True, s.flux)
     z, nu, Tx, Ty, qx = b["z"], b["nu"], b["Tx"], b["Ty"], b["qx"]
     qy = b["q"] - qx
     n = nu / pb.area
@@ -139,8 +139,13 @@ def test_equations_hold_on_the_returned_profile(state):
     assert np.max(np.abs((d(Pzz) + n * s.g)[inner] / (n * s.g)[inner])) < 1e-4
     assert np.allclose(Pzz, s.g * b["m"], rtol=1e-5)  # Pzz is the weight of the column above (to rtol)
     w = Ty / T
-    assert np.max(np.abs((qx + w * (kappa * d(Tx) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
-    assert np.max(np.abs((qy + 3 * w * (kappa * d(Ty) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
+    if s.flux == "moment":  # q by the Navier-Stokes law with the vertical streaming factor; the traceless part
+        nu_m = 1.5 * math.sqrt(math.pi) / 4 * st.g0 * (1 + s.e) * (7 - 3 * s.e) * n * s.sigma * np.sqrt(T)
+        assert np.max(np.abs((qx + qy + w * (kappa * d(T) + mu * d(n)))[inner])) < 1e-4 * s.S
+        assert np.max(np.abs(((qy - 3 * qx) / 2 + 3 * n * Ty / (4 * nu_m) * d(Ty - Tx))[inner])) < 1e-4 * s.S
+    else:  # Grad's 1/4 : 3/4 split, each component driven by its own gradient
+        assert np.max(np.abs((qx + w * (kappa * d(Tx) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
+        assert np.max(np.abs((qy + 3 * w * (kappa * d(Ty) + mu * d(n)) / 4)[inner])) < 1e-4 * s.S
     scale = np.max(np.abs(Px + Py))
     assert np.max(np.abs((d(qx) - Px)[inner])) < 1e-3 * scale
     assert np.max(np.abs((d(qy) - Py)[inner])) < 1e-3 * scale
@@ -302,6 +307,10 @@ def test_errors_name_the_parameter():
         solve(**FIG1, model="hydro-aniso", mu=0.1)
     with pytest.raises(TheoryInputError, match="top"):
         solve(**FIG1, model="hydro-aniso", top="lid")
+    with pytest.raises(TheoryInputError, match="flux"):
+        solve(**FIG1, model="hydro-aniso", flux="fourier")
+    with pytest.raises(TheoryInputError, match="nodes"):
+        solve(**FIG1, model="hydro-aniso", nodes=2.5)
     with pytest.raises(TheoryInputError, match="rtol"):
         solve(**FIG1, model="hydro-aniso", rtol=0.0)
     with pytest.raises(InfeasibleBedError, match="too cold"):

@@ -7,25 +7,32 @@ simulation.  Equations (z up, no mean flow, m = 1, d = 2; T = (Tx + Ty)/2, r = (
 
     dPzz/dz = -n g,           Pzz = n Ty + n (Z - 1)(Tx + 3 Ty)/4
     dqx/dz  = Px,             dqy/dz = Py                   (component energies n Tx/2, n Ty/2)
-    qx = -(Ty/T)(kappa/4 dTx/dz + mu/4 dn/dz),   qy = -(Ty/T)(3 kappa/4 dTy/dz + 3 mu/4 dn/dz)
+    q = qx + qy = -(Ty/T)(kappa dT/dz + mu dn/dz)            (flux "moment", the default)
+    (qy - 3 qx)/2 = -(3 n Ty / (4 nu_m)) d(Ty - Tx)/dz,       nu_m = (3/2) nu_tau
     Px, Py = collisional production of n<cx^2>/2, n<cz^2>/2 for an anisotropic Gaussian:
-    Px + Py = -Gamma (the cooling of model `hydro` times a factor 1 + 3 r^2/16 + ...),
+    Px + Py = -Gamma (the cooling of model `hydro`, times 1 + 3 r^2/16 + ...),
     Px - Py = 2 K r (1+e)(7-3e)/8 + O(r^3),  K = sqrt(pi) sigma chi n^2 T^(3/2)
+    (i.e. d[n(Ty - Tx)]/dt = -nu_tau n (Ty - Tx), nu_tau = (sqrt(pi)/4) chi (1+e)(7-3e) n sigma sqrt(T))
 
-* Pressure: the Enskog collisional transfer for an anisotropic Gaussian is (Z - 1) n (T delta_ij +
-  (T_ij - T delta_ij)/2) in d = 2 (the angular average of (k.T.k) k_i k_j), with the closure's
-  Z = 1 + 2 nu g0 as in `hydro` and the dense model (so that the isotropic limit is theirs).
+* Pressure: the Enskog collisional transfer for an anisotropic Gaussian is (Z - 1) n (T_ij + T delta_ij)/2
+  in d = 2 (the angular average of (k.T.k) k_i k_j), with the closure's Z = 1 + 2 nu g0 as in `hydro`
+  and the dense model (so that the isotropic limit is theirs; Enskog's own factor is (1+e) nu g0).
 * Production: the Boltzmann-Enskog collision integral of v_i v_j for a Gaussian with temperatures
-  Tx, Ty reduces to one angular integral, evaluated here as a power series in r (`gaussian_production`);
+  Tx, Ty reduces to one angular integral, evaluated here as a power series in r (`GaussianProduction`);
   its linear exchange rate (1+e)(7-3e)/8 is the d = 2 value of BDKS's nu_eta* = (3 - 3e + 2d)(1+e)/(4d)
-  at the Maxwellian level (d = 3: (1+e)(3-e)/4).  The trace is scaled by the Sonine factor 1 + 3 a2/16
-  of model `hydro`.  Both are checked against a Monte Carlo of the collision integral (tests).
-* Fluxes: Grad's 13-moment closure S_ijk = (2/(d+2))(q_i d_jk + q_j d_ik + q_k d_ij) gives the
-  vertical fluxes of the x- and z-energies as 1/4 and 3/4 of q; each component's flux is driven by the
-  gradient of its own temperature, with the prefactor n Ty of vertical streaming (a relaxation model
-  of the third moments of an anisotropic Gaussian under gravity gives S_xxz ~ -n Ty dTx/dz,
-  S_zzz ~ -3 n Ty dTy/dz, gravity cancelling against hydrostatics).  kappa, mu: transport.py at the
-  mean T.  In the isotropic limit the fluxes add up to model `hydro`'s q = -kappa T' - mu n'.
+  at the Maxwellian level (d = 3: the familiar (1+e)(3-e)/4).  The trace is scaled by the Sonine
+  factor 1 + 3 a2/16 of model `hydro`.  Both are checked against a Monte Carlo of the collision
+  integral (tests).
+* Fluxes ("moment"): the moment equations of v_z^3 and v_x^2 v_z with the fourth moments of the
+  anisotropic Gaussian (gravity cancels against hydrostatics) split the vertical fluxes of the two
+  component energies as qx = q/4 - m/2, qy = 3q/4 + m/2 (Grad's 1/4 : 3/4 split of the heat flux plus
+  the traceless third moment m, driven by the gradient of Ty - Tx and relaxed at nu_m = (3/2) nu_tau,
+  a Monte Carlo result of the literature helper's notes).  For the total q the Chapman-Enskog law of
+  model `hydro` is kept (kappa, mu of transport.py at the mean T; a pure moment closure would lose the
+  validated mu-term), with the factor Ty/T of vertical streaming (the moment equation gives
+  q ~ n Ty dT/dz).  "grad-split" (an alternative, for sensitivity): qx = -(Ty/T)(kappa/4 dTx/dz +
+  mu/4 dn/dz), qy = -(Ty/T)(3 kappa/4 dTy/dz + 3 mu/4 dn/dz).  Both reduce to `hydro`'s flux when
+  Tx = Ty.
 * Floor, z = 0: qx = 0 (a smooth floor does not change cx), qy = S, the floor input (one function
   argument `floor_input`; by default the input of model `hydro` evaluated with the vertical
   temperature).  Top: qx, qy -> 0 (or the Knudsen cut, as `hydro`).  Mass: int n dz = N.
@@ -58,6 +65,8 @@ SERIES_DEGREE = 15
 SQRTPI = math.sqrt(math.pi)
 
 FloorInput = Callable[[float, float, float], float]
+#: Closures of the split of the heat flux between the component energies (module docstring).
+FLUXES = ("moment", "grad-split")
 
 
 def _binom(p: float, k: int) -> float:
@@ -146,8 +155,11 @@ class _AnisoProblem:
     """The ODEs in x = ln(N/m) (x = 0 at the floor) for y = (ln Tx, ln Ty, ln nu, qx/q_scale, qy/q_scale,
     z/z_scale), vectorised."""
 
-    def __init__(self, N, g, e, sigma, closure, dense_transport):
+    def __init__(self, N, g, e, sigma, closure, dense_transport, flux="moment"):
         from .closures import get_closure
+
+        self.flux = flux
+        self.exchange = (1.0 + e) * (7.0 - 3.0 * e)
 
         self.N, self.g, self.e, self.sigma = N, g, e, sigma
         self.c = get_closure(closure)
@@ -192,13 +204,21 @@ class _AnisoProblem:
             T = 0.5 * (Tx + Ty)
             kappa, mu = self.transport(nu, n, T, st.g0, st.dg0)
             w = Ty / T
-            kx, ky = 0.25 * kappa * w, 0.75 * kappa * w
-            cx, cy = 0.25 * mu * w / (self.area * F_nu), 0.75 * mu * w / (self.area * F_nu)
-            # q/n = kappa_c T_m + mu_c n_m (d/dz = -n d/dm), with n_m from Pzz = g m
-            b1 = self.q_scale * y[3] / n - cx * ag
-            b2 = self.q_scale * y[4] / n - cy * ag
-            a11, a12 = kx - cx * F_Tx, -cx * F_Ty
-            a21, a22 = -cy * F_Tx, ky - cy * F_Ty
+            qx, qy = self.q_scale * y[3], self.q_scale * y[4]
+            cmu = mu / (self.area * F_nu)  # mu n_m = cmu (ag - F_Tx Tx_m - F_Ty Ty_m)   (d/dz = -n d/dm)
+            if self.flux == "moment":
+                # q = qx + qy = n w (kappa T_m + mu n_m);  (qy - 3 qx)/2 = m = (3 n^2 Ty/(4 nu_m)) (Ty_m - Tx_m)
+                nu_m = 1.5 * 0.25 * SQRTPI * st.g0 * self.exchange * n * self.sigma * np.sqrt(T)
+                c_m = 0.75 * n * n * Ty / nu_m
+                b1 = (qx + qy) / (n * w) - cmu * ag
+                b2 = 0.5 * (qy - 3.0 * qx) / c_m
+                a11, a12 = 0.5 * kappa - cmu * F_Tx, 0.5 * kappa - cmu * F_Ty
+                a21, a22 = -1.0 + 0.0 * x, 1.0 + 0.0 * x
+            else:  # "grad-split": qx = n w (kappa/4 Tx_m + mu/4 n_m), qy = n w (3 kappa/4 Ty_m + 3 mu/4 n_m)
+                b1 = qx / (0.25 * n * w) - cmu * ag
+                b2 = qy / (0.75 * n * w) - cmu * ag
+                a11, a12 = kappa - cmu * F_Tx, -cmu * F_Ty
+                a21, a22 = -cmu * F_Tx, kappa - cmu * F_Ty
             det = a11 * a22 - a12 * a21
             Tx_m = (b1 * a22 - a12 * b2) / det
             Ty_m = (a11 * b2 - a21 * b1) / det
@@ -229,6 +249,7 @@ class HydroAnisoSolution(HydroSolution):
     pressure_term: <(Z - 1)(Tx + 3 Ty)/4> (the Enskog part of g h = <Ty> + pressure_term).
     """
 
+    flux: str = "moment"
     Tx: float = math.nan
     Ty: float = math.nan
     Tx_floor: float = math.nan
@@ -304,7 +325,8 @@ def _isotropic_nu(pb, target):
 
 def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", U2=None,
                       source="auto", top="navier-stokes", transport="enskog", rtol=1e-5,
-                      floor_input: FloorInput | None = None, nodes: int = 120) -> HydroAnisoSolution:
+                      floor_input: FloorInput | None = None, flux: str = "moment",
+                      nodes: int = 120) -> HydroAnisoSolution:
     """Solve model `hydro-aniso` for one bed (module docstring; docs/theory.md).
 
     floor_input: None (the input of model `hydro`, see `source`, with the vertical temperature), or a
@@ -342,7 +364,8 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
     else:
         raise P.TheoryInputError(f"floor_input must be None or a callable (Ty, n0, chi0) -> S, got {floor_input!r}")
 
-    pb = _AnisoProblem(N, g, e, sigma, closure, transport == "enskog")
+    flux = P.choice("flux", flux, FLUXES)
+    pb = _AnisoProblem(N, g, e, sigma, closure, transport == "enskog", flux)
     try:
         lead = solve(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, source=source)
     except InfeasibleBedError:
@@ -397,7 +420,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
             raise first from None
         sol = attempt(4, hydro_guess)
     x_end = sol.x[-1]
-    xs = np.linspace(0.0, x_end, 4001)
+    xs = np.union1d(np.linspace(0.0, x_end, 4001), np.linspace(0.0, min(1.0, x_end), 1001))  # the floor layer finer
     Y = sol.sol(xs)
     parts_x, parts_y = [xs], [Y]
     if top == "knudsen":  # isothermal above the cut, with the anisotropy frozen
@@ -409,7 +432,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         x2 = np.linspace(x_end, x_top, 1001)
         parts_x.append(x2[1:])
         parts_y.append(iso.sol(x2)[:, 1:])
-    meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, top=top,
+    meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, top=top, flux=flux,
                 T0_leading=math.nan if lead is None else lead.T0)
     return _solution(pb, np.concatenate(parts_x), np.concatenate(parts_y, axis=1), x_end, floor_input, meta)
 
@@ -457,7 +480,7 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
         warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
     return HydroAnisoSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
-        source=meta["source"], top=meta["top"], T=float(T_mean), T_floor=float(T[0]), T_min=float(T[i_min]),
+        source=meta["source"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]), T_min=float(T[i_min]),
         z_T_min=float(z[i_min]), nu0=nu0, rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma,
         S=S, D=D, q_top=float(q[-1]), Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)), epsilon=eps,
         T0_leading=meta["T0_leading"], knudsen_mass=1.0 / (2.0 * SQRT2 * sigma),
