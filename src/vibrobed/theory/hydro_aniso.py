@@ -158,10 +158,9 @@ class _AnisoProblem:
     def __init__(self, N, g, e, sigma, closure, dense_transport, flux="moment"):
         from .closures import get_closure
 
-        self.flux = flux
-        self.exchange = (1.0 + e) * (7.0 - 3.0 * e)
-
         self.N, self.g, self.e, self.sigma = N, g, e, sigma
+        self.flux = flux
+        self.exchange = (1.0 + e) * (7.0 - 3.0 * e)  # nu_tau = (sqrt(pi)/4) chi exchange n sigma sqrt(T)
         self.c = get_closure(closure)
         self.coef = Coefficients(e)
         self.sonine = 1.0 + 3.0 * sonine_a2(e) / 16.0
@@ -274,11 +273,9 @@ class HydroAnisoSolution(HydroSolution):
         return self._interp(z, self.qx_samples)
 
 
-
-
 def _initial_guess(pb: _AnisoProblem, x, T0, S0):
     """Isothermal profile at the leading-order T0 with the bulk (Grad) anisotropy, q falling with m."""
-    r = 2.0 * (1.0 - pb.e) / (7.0 - 3.0 * pb.e)  # Px = Py/3: the local balance of Grad's closure
+    r = 2.0 * (1.0 - pb.e) / (7.0 - 3.0 * pb.e)  # Py = 3 Px: the local balance of Grad's 1/4 : 3/4 split
     Tx, Ty = T0 * (1.0 - r), T0 * (1.0 + r)
     m = pb.N * np.exp(-x)
     nu = np.array([_isotropic_nu(pb, pb.area * pb.g * mk / T0) for mk in m])
@@ -346,7 +343,8 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         raise P.TheoryInputError("e (coefficient of restitution, in (0, 1)) is required for model 'hydro-aniso'")
     e = float(P.restitution(e))
     if e >= 1.0:
-        raise P.TheoryInputError("e = 1 has no steady state in model 'hydro-aniso' (nothing dissipates); use e in (0, 1)")
+        raise P.TheoryInputError("e = 1 has no steady state in model 'hydro-aniso' (nothing dissipates);"
+                                 " use e in (0, 1)")
     closure = P.closure_name(closure)
     top = P.choice("top", top, TOPS)
     transport = P.choice("transport", transport, ("enskog", "dilute"))
@@ -360,7 +358,8 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         floor_input = rising_floor_input(N, g, U0) if src == "rising-floor" else leading_floor_input(U2)
         floor_name = src
     elif callable(floor_input):
-        floor_name = getattr(floor_input, "__name__", "custom")
+        floor_name = getattr(floor_input, "__name__", "")
+        floor_name = floor_name if floor_name and not floor_name.startswith("<") else "custom"  # a lambda
     else:
         raise P.TheoryInputError(f"floor_input must be None or a callable (Ty, n0, chi0) -> S, got {floor_input!r}")
 
@@ -480,7 +479,8 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
         warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
     return HydroAnisoSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
-        source=meta["source"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]), T_min=float(T[i_min]),
+        source=meta["source"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]),
+        T_min=float(T[i_min]),
         z_T_min=float(z[i_min]), nu0=nu0, rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma,
         S=S, D=D, q_top=float(q[-1]), Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)), epsilon=eps,
         T0_leading=meta["T0_leading"], knudsen_mass=1.0 / (2.0 * SQRT2 * sigma),
