@@ -1,0 +1,345 @@
+"""The floor's energy input for a kinetic incoming distribution: the kinetic floor condition (issue 10).
+
+The paper's floor input S0 = 2 sqrt(2/pi) T^(1/2) <U^2> chi n is the leading order in U0/T^(1/2).
+Here the input of the `symmetric-sawtooth` and the `sine` floor is computed to all orders in
+tau = U0/T^(1/2), in the theory's limit of a small displacement amplitude A << T/g, and a vectorised
+one-disk Monte Carlo of the exact floor kinematics (gravity, finite A, repeated contacts) checks it.
+
+Assumptions (and why):
+  * The disks coming down onto the floor are a Maxwellian half-flux at the floor temperature T,
+    number density n, enhanced by the contact value chi = g0(nu0) as in the dense model: the flux
+    of disks with downward speed in [v, v+dv] per unit width is chi n v f(v) dv,
+    f(v) = exp(-v^2/2T)/sqrt(2 pi T).  (The input depends only on the vertical velocity: the floor
+    is frictionless.)  "Incoming" means crossing the top of the floor's band, z = A, downwards.
+  * A disk is followed from there until it crosses z = A upwards (then the floor can no longer reach
+    it) with no pair collision in between: the time it spends in the band is of order A/U0, while
+    the mean free time at the floor is of order (mean free path)/T^(1/2), many diameters.  When it
+    falls back it is part of the incoming flux again (whatever its history), so the outgoing disks
+    need not be Maxwellian, only the incoming ones are.
+  * e_w = 1 (an elastic floor: the engine's default and the paper's), floor infinitely heavy.
+  * A -> 0 at fixed U0: the floor period (4A/U0, 2 pi A/U0) is short against every flight time, so
+    gravity does not act during the contacts and the result depends on v/U0 and the phase only.
+    (The Monte Carlo keeps gravity and the finite A; at A g/U0^2 = 0.01 it agrees with the limit.)
+
+Derivation.  Let G(x) U0^2 be the mean energy a disk arriving at speed v = x U0 gains, averaged over
+the (uniform) floor phase at its arrival.  Then S = chi n int_0^inf v f(v) G(v/U0) U0^2 dv.
+  * For x > max|W|/U0 = 1 every point of the floor's path in the (t, z) plane is some arriving
+    disk's first contact (the disk's line is steeper than the floor), with a density proportional to
+    the relative speed v + W; one contact gains 2 W^2 + 2 W v, so the mean over the first contact is
+    <(v + W)(2 W^2 + 2 W v)>/v = 4 <W^2> exactly (<W> = <W^3> = 0).  If moreover x >= 3, the disk
+    leaves at v + 2W >= U0, faster than the floor can follow: no second contact, G = 4 <W^2>/U0^2.
+    So G(x) = 4k (k = <U^2>/U0^2: 1 sawtooth, 1/2 sine) for x >= 3, and all the finite-tau physics
+    is in 0 <= x < 3 (the disks slower than the floor, and those that a falling floor sends up
+    slower than the rising floor: repeated contacts within one period).
+  * Symmetric sawtooth, closed form (W = +-U0; a disk hit by the falling floor at speed
+    1 < x < 3 leaves at x - 2 and is caught by the rising floor, unless it gets out of the band
+    first, which happens for x > 2 with the probability 1 - (3 - x)/(x - 1)):
+        G = 2 + 2x                  (0 <= x < 1: only the rising floor can reach it)
+        G = (8x - x^2 - 3)/x        (1 <= x < 2)
+        G = 4 + (3 - x)^2/x         (2 <= x < 3)
+        G = 4                       (x >= 3).
+  * Sine: G(x) on 0 <= x < 3 from the exact A -> 0 kinematics (line against sine, every contact
+    found, the phase averaged on a fine midpoint grid), tabulated once at Gauss-Legendre nodes.
+So, exactly in this limit,
+    S / S0 = 1 + tau^2 J(tau) / (4k),   J(tau) = int_0^3 x (G(x) - 4k) exp(-x^2 tau^2 / 2) dx.
+First correction.  As tau -> 0, S/S0 = 1 + c1 tau^2 + O(tau^4) with c1 = J(0)/(4k) =
+<W^4>/(6 <W^2> U0^2): 1/6 for the symmetric sawtooth (J(0) = 2/3 from the closed form) and 1/8 for
+the sine (<cos^4>/(6 <cos^2>)).  It equals the first correction of the Maxwellian-flux formula (a full
+Maxwellian at the floor, each disk hit at most once with the rate (v + W)_+, see
+`maxwellian_flux_factor`), because a uniform phase-space density is invariant under the floor's
+measure-preserving map (Liouville): the two differ only where f differs from f(0), at O(tau^4).  At
+O(tau^4) the repeated contacts make the exact input smaller: at tau = 0.5, +1.5 % (sawtooth) instead of
+the Maxwellian flux's +4 %; for tau >~ 1.2 the input falls below S0.
+
+The asymmetric sawtooth needs none of this: every contact meets the floor rising at +U0 and the
+floor carries the weight on average, so S = N g U0 exactly (the dense model's `rising-floor` source).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from . import params as P
+
+#: Waveforms with a kinetic input here (the asymmetric sawtooth has the exact S = N g U0).
+WAVEFORMS = ("symmetric-sawtooth", "sine")
+#: Above this arrival speed (units of U0) one contact always sends the disk out faster than the floor.
+X_SINGLE = 3.0
+#: Gauss-Legendre nodes per unit interval of x in [0, 3] (G has kinks at x = 1, 2, 3).
+NODES_PER_INTERVAL = 24
+#: Phases per arrival speed of the sine's tabulation (midpoint rule over one period).
+SINE_TABLE_PHASES = 4096
+
+SQRT2PI = math.sqrt(2.0 * math.pi)
+
+
+def _waveform(waveform: str) -> str:
+    if waveform == "asymmetric-sawtooth":
+        raise P.TheoryInputError(
+            "waveform 'asymmetric-sawtooth' has the exact input S = N g U0 (every contact meets the rising floor);"
+            f" the kinetic input here is for {list(WAVEFORMS)}")
+    return P.choice("waveform", waveform, WAVEFORMS)
+
+
+def mean_square_factor(waveform: str) -> float:
+    """k = <U^2>/U0^2 of the waveform (1 sawtooth, 1/2 sine)."""
+    return P.DRIVES[_waveform(waveform)]
+
+
+def first_order_coefficient(waveform: str) -> float:
+    """c1 in S/S0 = 1 + c1 (U0^2/T) + O((U0^2/T)^2): <W^4>/(6 <W^2> U0^2)."""
+    return {"symmetric-sawtooth": 1.0 / 6.0, "sine": 1.0 / 8.0}[_waveform(waveform)]
+
+
+# --- the mean gain per arriving disk, A -> 0 ------------------------------------------------------
+def gain_symmetric_sawtooth(x):
+    """G(x): mean energy gain / U0^2 of a disk arriving at speed x U0 on a symmetric sawtooth (A -> 0)."""
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.select(
+            [x < 1.0, x < 2.0, x < 3.0],
+            [2.0 + 2.0 * x, (8.0 * x - x * x - 3.0) / x, 4.0 + (3.0 - x) ** 2 / x],
+            default=4.0,
+        )
+    return float(out) if out.ndim == 0 else out
+
+
+def gain(waveform: str, x, *, phases: int = SINE_TABLE_PHASES):
+    """G(x) of either waveform (vectorised); the sine's by the exact A -> 0 kinematics over `phases` phases."""
+    waveform = _waveform(waveform)
+    if waveform == "symmetric-sawtooth":
+        return gain_symmetric_sawtooth(x)
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    out = np.full(x.shape, 4.0 * P.DRIVES["sine"])
+    low = x < X_SINGLE
+    if low.any():
+        out[low] = _phase_averaged_gain("sine", x[low], phases)
+    return float(out[0]) if out.size == 1 else out
+
+
+def _phase_averaged_gain(waveform: str, x: np.ndarray, phases: int) -> np.ndarray:
+    """Midpoint-rule phase average of the exact gain at arrival speeds x (U0 = A = 1, no gravity)."""
+    period = _period(waveform, 1.0, 1.0)
+    t0 = (np.arange(phases) + 0.5) / phases * period
+    v = np.repeat(x, phases)
+    t = np.tile(t0, x.size)
+    dE, _ = follow(waveform, 1.0, 1.0, 0.0, t, v)
+    return dE.reshape(x.size, phases).mean(axis=1)
+
+
+@lru_cache(maxsize=4)
+def _table(waveform: str, order: int = NODES_PER_INTERVAL) -> tuple[np.ndarray, np.ndarray]:
+    """(x nodes, weights * x * (G(x) - 4k)) of the rule for J(tau) on [0, 3]."""
+    t, w = np.polynomial.legendre.leggauss(order)
+    x = np.concatenate([k + 0.5 * (t + 1.0) for k in range(3)])
+    wx = np.concatenate([0.5 * w] * 3) * x
+    k = P.DRIVES[waveform]
+    if waveform == "symmetric-sawtooth":
+        G = gain_symmetric_sawtooth(x)
+    else:
+        G = _phase_averaged_gain(waveform, x, SINE_TABLE_PHASES)
+    return x, wx * (G - 4.0 * k)
+
+
+def correction_integral(waveform: str, tau):
+    """J(tau) = int_0^3 x (G(x) - 4k) exp(-x^2 tau^2/2) dx (vectorised over tau)."""
+    x, c = _table(_waveform(waveform))
+    tau = np.asarray(tau, dtype=float)
+    out = np.exp(-0.5 * np.multiply.outer(tau * tau, x * x)) @ c
+    return float(out) if out.ndim == 0 else out
+
+
+def kinetic_factor(waveform: str, tau):
+    """S/S0 for the Maxwellian half-flux at the floor, to all orders in tau = U0/T^(1/2) (A -> 0)."""
+    waveform = _waveform(waveform)
+    tau = np.asarray(tau, dtype=float)
+    out = 1.0 + tau * tau * correction_integral(waveform, tau) / (4.0 * P.DRIVES[waveform])
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def maxwellian_flux_factor(waveform: str, tau, *, order: int = 256):
+    """S/S0 of the Maxwellian-flux formula: a full Maxwellian at the floor, every disk with u < W hit
+    once at the rate (W - u), gain 2 W (W - u); phase-averaged (for comparison: it overestimates)."""
+    from scipy.special import erf
+
+    waveform = _waveform(waveform)
+    k = P.DRIVES[waveform]
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))[:, None]
+    ph = (np.arange(order) + 0.5) / order  # phase of one period
+    if waveform == "symmetric-sawtooth":
+        w = np.where(ph < 0.5, 1.0, -1.0)
+    else:
+        w = np.cos(2.0 * math.pi * ph)
+    # T = 1, W = w tau:  int_{-W}^inf (y + W)^2 phi(y) dy = (1 + W^2) Phi(W) + W phi(W)
+    W = w * tau
+    Phi = 0.5 * (1.0 + erf(W / math.sqrt(2.0)))
+    phi = np.exp(-0.5 * W * W) / SQRT2PI
+    S = (2.0 * W * ((1.0 + W * W) * Phi + W * phi)).mean(axis=1)
+    S0 = 4.0 * k * tau[:, 0] ** 2 / SQRT2PI
+    out = S / S0
+    return float(out[0]) if out.size == 1 else out
+
+
+def leading_input(T, n, chi, U2):
+    """The paper's S0 = 2 sqrt(2/pi) T^(1/2) <U^2> chi n."""
+    return 2.0 * math.sqrt(2.0 / math.pi) * np.sqrt(T) * U2 * chi * n
+
+
+def floor_input(T, n, chi, U0, waveform: str):
+    """Energy input per unit width of the floor for the Maxwellian half-flux (T, n, chi) (A -> 0)."""
+    k = mean_square_factor(waveform)
+    return leading_input(T, n, chi, k * U0 * U0) * kinetic_factor(waveform, U0 / np.sqrt(T))
+
+
+# --- the exact kinematics: one disk against the moving floor -------------------------------------
+def _period(waveform: str, U0: float, A: float) -> float:
+    return 4.0 * A / U0 if waveform == "symmetric-sawtooth" else 2.0 * math.pi * A / U0
+
+
+def _exit_time(z, u, g, A):
+    """Time until the disk (height z < A, velocity u) crosses z = A upwards; inf if it does not."""
+    d = A - z
+    disc = u * u - 2.0 * g * d
+    ok = (u > 0) & (disc >= 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = 2.0 * d / (u + np.sqrt(np.where(ok, disc, 0.0)))
+    return np.where(ok, s, np.inf)
+
+
+def follow(waveform: str, U0: float, A: float, g: float, t0, v, *, max_steps: int = 200_000):
+    """Follow disks that cross z = A downwards at times t0 with speeds v until they cross z = A upwards.
+
+    Exact kinematics of the engine's floor (docs/floor.md phase: y_w(0) = 0 rising), gravity g, an
+    elastic floor, every contact found (sawtooth: the exact root on each linear piece; sine:
+    conservative advancement with the curvature bound -g - A omega^2, which never steps over a contact).
+    Returns (energy gained per disk, contacts per disk).
+    """
+    waveform = _waveform(waveform)
+    t = np.array(t0, dtype=float).ravel().copy()
+    u = -np.array(v, dtype=float).ravel().copy()
+    z = np.full(t.shape, float(A))
+    E0 = 0.5 * u * u + g * z
+    contacts = np.zeros(t.shape, dtype=np.int64)
+    active = np.arange(t.size)
+    half = 2.0 * A / U0
+    seg = np.floor((t + A / U0) / half).astype(np.int64)  # sawtooth piece index
+    omega = U0 / A
+    K = g + A * omega * omega  # |lower bound| of the gap's curvature (sine)
+    tol = 1e-13 * (A + U0 * U0 / max(K, 1e-300))
+    for _ in range(max_steps):
+        if active.size == 0:
+            break
+        ta, za, ua = t[active], z[active], u[active]
+        out = (za >= A) & (ua > 0)
+        if waveform == "symmetric-sawtooth":
+            k = seg[active]
+            rising = (k % 2) == 0
+            W = np.where(rising, U0, -U0)
+            ts = k * half - A / U0
+            yw = np.where(rising, -A, A) + W * (ta - ts)
+            c = np.maximum(za - yw, 0.0)
+            b = ua - W
+            disc = np.sqrt(b * b + 2.0 * g * c)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s_hit = np.where(b < 0, 2.0 * c / (disc - b), (b + disc) / g if g > 0 else np.inf)
+            s_end = ts + half - ta
+            s_out = _exit_time(za, ua, g, A)
+            leave = out | ((s_out <= s_hit) & (s_out <= s_end))
+            hit = ~leave & (s_hit < s_end)
+            s = np.where(hit, s_hit, s_end)
+            seg[active] = np.where(hit | leave, k, k + 1)
+        else:
+            ph = omega * ta
+            yw = A * np.sin(ph)
+            W = U0 * np.cos(ph)
+            G0 = za - yw
+            G1 = ua - W
+            hit = (G0 <= tol) & (G1 < 0) & ~out
+            C = np.where((G0 <= tol) & ~hit, np.maximum(G0, 0.0) + tol, np.maximum(G0, 0.0))
+            root = np.sqrt(G1 * G1 + 2.0 * K * C)
+            # no contact before t + s (the positive root of C + G1 s - K s^2/2, cancellation-free)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s = np.where(G1 < 0, 2.0 * C / (root - G1), (G1 + root) / K)
+            s_out = _exit_time(za, ua, g, A)
+            leave = out | (~hit & (s_out <= s))
+            s = np.where(hit, 0.0, s)
+        move = ~leave
+        sm = s[move]
+        idx = active[move]
+        z[idx] = za[move] + ua[move] * sm - 0.5 * g * sm * sm
+        u[idx] = ua[move] - g * sm
+        t[idx] = ta[move] + sm
+        hit_idx = active[hit]
+        if hit_idx.size:
+            if waveform == "symmetric-sawtooth":
+                Wh = W[hit]
+                z[hit_idx] = np.where(rising[hit], -A, A) + Wh * (t[hit_idx] - ts[hit])
+            else:
+                ph = omega * t[hit_idx]
+                Wh = U0 * np.cos(ph)
+                z[hit_idx] = A * np.sin(ph)
+            u[hit_idx] = 2.0 * Wh - u[hit_idx]
+            contacts[hit_idx] += 1
+        active = active[~leave]
+    else:
+        raise RuntimeError(f"floor kinematics: {active.size} disks still at the floor after {max_steps} steps")
+    return 0.5 * u * u + g * z - E0, contacts
+
+
+@dataclass(frozen=True)
+class MonteCarloInput:
+    """One-disk Monte Carlo of the floor input.  gain: mean energy gain per incoming disk (with its
+    standard error); ratio = gain / (4 <U^2>) = S/S0; contacts: mean floor contacts per incoming disk."""
+
+    waveform: str
+    U0: float
+    T: float
+    amplitude: float
+    g: float
+    gain: float
+    gain_err: float
+    ratio: float
+    ratio_err: float
+    contacts: float
+    disks: int
+
+    @property
+    def tau(self) -> float:
+        return self.U0 / math.sqrt(self.T)
+
+
+def floor_input_monte_carlo(waveform: str, U0: float, T: float, *, amplitude: float = 1e-3, g: float = 1.0,
+                            speeds: int = 4096, phases: int = 32, seed: int = 0) -> MonteCarloInput:
+    """Mean energy gain per disk of the incoming Maxwellian half-flux at T, by the exact floor kinematics.
+
+    `speeds` arrival speeds v from the flux-weighted half-Maxwellian (v f(v): v = sqrt(-2 T ln(1-r))),
+    each at `phases` floor phases stratified over one period (one uniform phase per stratum): the
+    phase-averaged gain of each speed is one independent sample, so the error is the standard error
+    of those.  Followed with gravity g and the finite amplitude, repeated contacts included, until the
+    disk crosses z = amplitude upwards.  Same seed, same result.
+    """
+    waveform = _waveform(waveform)
+    U0 = float(P.positive("U0", U0, "floor velocity amplitude"))
+    T = float(P.positive("T", T, "floor temperature"))
+    A = float(P.positive("amplitude", amplitude, "floor displacement amplitude"))
+    if not (math.isfinite(g) and g >= 0):
+        raise P.TheoryInputError(f"g (gravity) must be finite and >= 0, got {g!r}")
+    if int(speeds) < 2 or int(phases) < 1:
+        raise P.TheoryInputError(f"speeds must be >= 2 and phases >= 1, got {speeds!r}, {phases!r}")
+    speeds, phases = int(speeds), int(phases)
+    rng = np.random.default_rng(seed)
+    v = np.sqrt(-2.0 * T * np.log1p(-rng.random(speeds)))
+    period = _period(waveform, U0, A)
+    t0 = (np.arange(phases)[None, :] + rng.random((speeds, phases))) / phases * period
+    dE, n_contacts = follow(waveform, U0, A, g, t0.ravel(), np.repeat(v, phases))
+    per_speed = dE.reshape(speeds, phases).mean(axis=1)
+    mean = float(per_speed.mean())
+    err = float(per_speed.std(ddof=1) / math.sqrt(speeds))
+    norm = 4.0 * P.DRIVES[waveform] * U0 * U0
+    return MonteCarloInput(waveform=waveform, U0=U0, T=T, amplitude=A, g=float(g), gain=mean, gain_err=err,
+                           ratio=mean / norm, ratio_err=err / norm, contacts=float(n_contacts.mean()),
+                           disks=speeds * phases)
