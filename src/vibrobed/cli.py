@@ -101,6 +101,9 @@ CLOSURE_NAMES = ("paper", "verlet-levesque", "henderson", "ideal")
 DRIVE_NAMES = ("symmetric-sawtooth", "asymmetric-sawtooth", "sine")
 MODEL_NAMES = ("dense", "dilute", "hydro")
 SOURCE_NAMES = ("auto", "paper", "rising-floor")
+HYDRO_TOPS = ("navier-stokes", "knudsen")
+HYDRO_FLOORS = ("kinetic", "leading")
+HYDRO_TRANSPORTS = ("enskog", "dilute")
 _THEORY_ROWS = [
     ("T0", "temperature per velocity component"),
     ("epsilon", "U0^2 / T0"),
@@ -112,6 +115,11 @@ _THEORY_ROWS = [
     ("D", "dissipation per unit width"),
     ("Cpp", "D / ((1-e) N^2 sigma g sqrt(T0/2))"),
     ("decay_length", "T0 / g"),
+]
+_HYDRO_ROWS = [
+    ("T", "number-weighted mean temperature"),
+    ("T_floor", "temperature at the floor"),
+    ("T_min", "temperature minimum"),
 ]
 
 
@@ -145,7 +153,7 @@ def _theory_table(table: dict) -> dict:
 
     from vibrobed.theory import solve
 
-    allowed = list(_inspect.signature(solve).parameters)
+    allowed = [p for p in _inspect.signature(solve).parameters if p != "hydro"] + ["top", "transport", "floor", "rtol"]
     unknown = [k for k in table if k not in allowed]
     if unknown:
         raise click.ClickException(f"theory.{unknown[0]}: unknown parameter; allowed: {', '.join(allowed)}")
@@ -167,6 +175,11 @@ def _theory_table(table: dict) -> dict:
               help="energy source: paper S0, rising-floor S = N g U0 (asymmetric sawtooth), auto [auto]")
 @click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
+@click.option("--top", type=click.Choice(HYDRO_TOPS), default=None, help="model hydro: the rarefied top [navier-stokes]")
+@click.option("--floor", type=click.Choice(HYDRO_FLOORS), default=None,
+              help="model hydro: floor input, kinetic (all orders in U0/T^(1/2)) or the paper's leading S0 [kinetic]")
+@click.option("--transport", type=click.Choice(HYDRO_TRANSPORTS), default=None,
+              help="model hydro: Enskog (dense) or Boltzmann (dilute) coefficients [enskog]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
               help="TOML file: a [theory] table or a simulation config; options override it")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
@@ -196,7 +209,7 @@ def theory(config, as_json, **options):
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("meaning")
-    for key, meaning in _THEORY_ROWS:
+    for key, meaning in _THEORY_ROWS + (_HYDRO_ROWS if sol.model == "hydro" else []):
         value = getattr(sol, key)
         table.add_row(key, "nan" if value != value else f"{value:.10g}", meaning)
     console = Console()

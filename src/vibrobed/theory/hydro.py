@@ -2,10 +2,13 @@
 
 Equations (z up, no mean flow, m = 1, d = 2; coefficients in transport.py):
     dp/dz = -n g,             p = n T Z(nu)          (closure Z = 1 + 2 nu g0, as the dense model)
-    dq/dz = -Gamma,           Gamma = zeta n T       (Sonine-corrected cooling rate, Enskog chi)
+    dq/dz = -Gamma - 2 mu_d n T,  Gamma = zeta n T  (Sonine-corrected cooling rate, Enskog chi;
+                                                  mu_d: the linear drag coefficient, `mu=`)
     q     = -kappa dT/dz - mu dn/dz
-Boundary conditions: q(0) = S (floor input; the leading-order S0 with the local floor values, or
-N g U0 for the asymmetric sawtooth), q -> 0 at the top, int n dz = N.
+Boundary conditions: q(0) = S (floor input, `floor=`: "kinetic", the input of the Maxwellian
+half-flux at the floor to all orders in U0/T_f^(1/2) (floor_input.py), or "leading", the paper's
+S0 with the local floor values; N g U0 for the asymmetric sawtooth either way), q -> 0 at the top,
+int n dz = N.
 
 Method: the column mass above z, m(z) = int_z^inf n dz', is the independent variable.  Hydrostatics
 is then exact, p = g m, so mass conservation and p(0) = N g hold by construction, and the problem is
@@ -30,10 +33,17 @@ import numpy as np
 from . import params as P
 from .closures import get_closure
 from .rest import rest_height
+from .floor_input import kinetic_factor
 from .transport import Coefficients, dimensional
 
 SQRT2 = math.sqrt(2.0)
 TOPS = ("navier-stokes", "knudsen")
+#: Floor conditions: the kinetic input (floor_input.py) or the paper's leading-order S0.
+FLOORS = ("kinetic", "leading")
+#: The default floor condition (docs/theory.md, "Boundary conditions": what agrees with our simulations).
+DEFAULT_FLOOR = "kinetic"
+#: The keywords solve(..., model="hydro") passes on to solve_hydro beyond the common ones.
+HYDRO_OPTIONS = ("top", "transport", "floor", "rtol")
 #: Top of the integration in the column mass, m_top / N (Navier-Stokes top).
 M_TOP = 1e-9
 
@@ -82,8 +92,11 @@ def _invert_f(c, target: float, nu_lim: float) -> float:
 class _Problem:
     """The ODE in s = ln(m/N) for y = (ln T, ln nu, q, z, int_m^N T dm, int_m^N z dm)."""
 
-    def __init__(self, N, g, e, sigma, closure, dense_transport):
+    def __init__(self, N, g, e, sigma, closure, dense_transport, *, drive="symmetric-sawtooth", floor="leading",
+                 mu=None):
         self.N, self.g, self.sigma = N, g, sigma
+        self.drive, self.floor = drive, floor
+        self.mu_drag = 0.0 if mu is None else float(mu)  # linear drag: dissipation 2 mu n T per unit area
         self.c = get_closure(closure)
         self.coef = Coefficients(e)
         self.dense = dense_transport
@@ -93,8 +106,8 @@ class _Problem:
 
     def rhs(self, s, y):
         m = self.N * math.exp(s)
-        T = math.exp(y[0])
-        nu = math.exp(y[1])
+        T = math.exp(min(y[0], 700.0))  # a trial floor far too hot runs away upwards (the `runaway` event)
+        nu = math.exp(max(y[1], -700.0))
         q = y[2]
         st = self.c.state(nu)
         n = nu / self.area
@@ -108,7 +121,7 @@ class _Problem:
             denom = kappa - mu * A / T
             Tm = (q / n - mu * A / m) / denom  # dT/dm from q = n (kappa T_m + mu dn/dm)
             dlnT = m * Tm / T
-            dq = m * Gamma / n
+            dq = m * (Gamma / n + 2.0 * self.mu_drag * T)
         return [dlnT, fr * (1.0 - dlnT), dq, -m / n, -m * T, -m * y[3]]
 
     # --- events --------------------------------------------------------------------------------
@@ -116,6 +129,11 @@ class _Problem:
         return min(y[0] - self.lnT_floor + 14.0, (math.log(self.nu_lim) - 1e-6 - y[1]) if math.isfinite(self.nu_lim) else 1.0)
 
     collapse.terminal = True
+
+    def runaway(self, s, y):  # T grows without bound upwards: heat flows down from the top (too hot a floor)
+        return self.lnT_floor + 25.0 - y[0]
+
+    runaway.terminal = True
 
     def knudsen(self, s, y):  # mean free path / scale height - 1
         T = math.exp(y[0])
@@ -136,6 +154,8 @@ class _Problem:
             S = self.N * self.g * U0
         else:  # the paper's S0 with the local floor values
             S = 2.0 * math.sqrt(2.0 / math.pi) * math.sqrt(T_floor) * U2 * self.c.state(nu0).g0 * n0
+            if self.floor == "kinetic":  # all orders in U0/T_f^(1/2), repeated contacts (floor_input.py)
+                S *= kinetic_factor(self.drive, U0 / math.sqrt(T_floor))
         return nu0, S
 
     def integrate(self, T_floor, nu0, S, top, rtol, dense_output=False):
@@ -145,7 +165,7 @@ class _Problem:
         self.lnT_floor = math.log(T_floor)
         y0 = [math.log(T_floor), math.log(nu0), S, 0.0, 0.0, 0.0]
         s_end = math.log(M_TOP)
-        events = [self.collapse] + ([self.knudsen] if top == "knudsen" else [])
+        events = [self.collapse] + ([self.knudsen] if top == "knudsen" else []) + [self.runaway]
         sol = solve_ivp(self.rhs, (0.0, s_end), y0, method="DOP853", rtol=rtol, atol=1e-12 * max(S, 1e-300),
                         events=events, dense_output=dense_output)
         # A failed step means the profile runs away (T -> 0 with energy left over): a collapse, like the event.
@@ -160,7 +180,10 @@ def _shoot(pb: _Problem, lnTf, source, U0, U2, top, rtol):
     nu0, S = pb.floor_state(Tf, source, U0, U2)
     if not math.isfinite(nu0):
         return 1.0  # too cold a floor: excess input, as on the cold side of the root
-    sol, collapsed, _ = pb.integrate(Tf, nu0, S, top, rtol)
+    try:
+        sol, collapsed, _ = pb.integrate(Tf, nu0, S, top, rtol)
+    except (OverflowError, ZeroDivisionError):  # the profile ran away upwards: far too hot a floor
+        return -1.0
     return sol.y[2, -1] / S
 
 
@@ -170,10 +193,11 @@ class HydroSolution:
 
     T: number-weighted mean temperature (what a simulation's T is); T0 = T (for interfaces that read
     T0); T_floor, nu0, rho0: values at z = 0; T_min, z_T_min: the temperature minimum; h: centre of
-    mass; x = 2(h-h0)/sigma; S: floor input; D = int Gamma dz (= S - q_top); q_top: residual flux
-    at the top (solver tolerance); T0_leading: the dense leading-order T0 of the same bed;
+    mass; x = 2(h-h0)/sigma; S: floor input; D = int (Gamma + 2 mu n T) dz (= S - q_top), of which
+    D_drag = 2 mu N T (drag, exact: int n T dz = N T) and D_collisional = D - D_drag; q_top: residual
+    flux at the top (solver tolerance); T0_leading: the dense leading-order T0 of the same bed;
     knudsen_mass: column mass above the Knudsen point (mean free path = T/g), per unit width;
-    Cpp = D/((1-e) N^2 sigma g sqrt(T/2)).
+    Cpp = D/((1-e) N^2 sigma g sqrt(T/2)) (nan for e = 1); floor: the floor condition used.
     """
 
     N: float
@@ -205,6 +229,9 @@ class HydroSolution:
     model: str = "hydro"
     mu: float | None = None
     warnings: tuple[str, ...] = field(default=())
+    floor: str = "leading"
+    D_drag: float = 0.0
+    D_collisional: float = math.nan
     # profile samples (increasing z), for profile()/temperature()/flux()
     z_samples: np.ndarray = field(default=None, repr=False, compare=False)
     nu_samples: np.ndarray = field(default=None, repr=False, compare=False)
@@ -256,8 +283,13 @@ class HydroSolution:
 
 
 def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", U2=None,
-                source="auto", top="navier-stokes", transport="enskog", rtol=1e-9) -> HydroSolution:
-    """Solve model `hydro` for one bed (see the module docstring and docs/theory.md)."""
+                source="auto", top="navier-stokes", transport="enskog", rtol=1e-9, floor=DEFAULT_FLOOR,
+                mu=None) -> HydroSolution:
+    """Solve model `hydro` for one bed (see the module docstring and docs/theory.md).
+
+    mu > 0 adds the drag dissipation 2 mu n T to the energy balance (e may then be None or 1: elastic
+    disks, drag the only loss); floor: "kinetic" (default) or "leading" (the paper's S0).
+    """
     from scipy.optimize import brentq
 
     from .solver import InfeasibleBedError, solve
@@ -265,25 +297,34 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
     N = float(P.positive("N", N, "disks per unit width"))
     g = float(P.positive("g", g, "gravity; it confines the bed"))
     sigma = float(P.positive("sigma", sigma, "disk diameter"))
-    if e is None:
-        raise P.TheoryInputError("e (coefficient of restitution, in (0, 1)) is required for model 'hydro'")
-    e = float(P.restitution(e))
-    if e >= 1.0:
-        raise P.TheoryInputError("e = 1 has no steady state in model 'hydro' (nothing dissipates); use e in (0, 1)")
+    mu = P.drag(mu)
+    mu = None if mu is None else float(mu)
+    if e is None and mu is None:
+        raise P.TheoryInputError("e (coefficient of restitution, in (0, 1)) is required for model 'hydro' unless"
+                                 " mu > 0 (viscous drag)")
+    e_given = e
+    e = 1.0 if e is None else float(P.restitution(e))
+    if e >= 1.0 and mu is None:
+        raise P.TheoryInputError("e = 1 has no steady state in model 'hydro' (nothing dissipates); use e in (0, 1)"
+                                 " or give mu > 0")
     closure = P.closure_name(closure)
     top = P.choice("top", top, TOPS)
     transport = P.choice("transport", transport, ("enskog", "dilute"))
+    floor = P.choice("floor", floor, FLOORS)
     U0, U2 = P.mean_square_floor_velocity(U0, U2, drive)
     U0, U2 = float(U0), float(U2)
     src = P.source_name(source, drive)
+    if floor == "kinetic" and src == "paper" and drive == "asymmetric-sawtooth":
+        raise P.TheoryInputError("floor 'kinetic' for the asymmetric sawtooth is its exact input S = N g U0:"
+                                 " use source 'auto' or 'rising-floor' (or floor 'leading' for the paper's S0)")
 
-    pb = _Problem(N, g, e, sigma, closure, transport == "enskog")
+    pb = _Problem(N, g, e, sigma, closure, transport == "enskog", drive=drive, floor=floor, mu=mu)
     try:
-        lead = solve(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, source=source)
+        lead = solve(N, g, e_given, U0, sigma=sigma, drive=drive, closure=closure, source=source, mu=mu)
     except InfeasibleBedError:
         lead = None
-    T_guess = lead.T0 if lead is not None else solve(N, g, e, U0, sigma=sigma, drive=drive, model="dilute",
-                                                     source=source).T0
+    T_guess = lead.T0 if lead is not None else solve(N, g, e_given, U0, sigma=sigma, drive=drive, model="dilute",
+                                                     source=source, mu=mu).T0
     # Bracket the root of (S - D)/S in ln T_floor, starting at the leading order.
     shoot = lambda lt: _shoot(pb, lt, src, U0, U2, top, 1e-7)  # noqa: E731
     a = b = math.log(T_guess)
@@ -328,6 +369,7 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
     Y = sol.sol(s_grid)
     parts_s, parts_y = [s_grid], [Y]
     IT, Iz = y_cut[4], y_cut[5]
+    IT_conducting = IT  # int T dm where the energy balance is integrated (all of it, Navier-Stokes top)
     if cut:
         from scipy.integrate import solve_ivp
 
@@ -350,22 +392,23 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
     h = (Iz + (z_top + T_top / g) * m_top) / N
     q_top = float(sol.y[2, -1])
     D = S - q_top
+    D_drag = 0.0 if mu is None else 2.0 * mu * IT_conducting  # 2 mu int n T dz = 2 mu int T dm
     T_all = np.exp(Y_all[0])
     i_min = int(np.argmin(T_all))
     h0 = float(rest_height(N, sigma))
     eps = U0**2 / T_mean
     warns = []
     if eps > 0.5:
-        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order, leading-order floor input)")
+        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
     if nu0 > 0.70:
         warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
     return HydroSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=drive, closure=closure, source=src, top=top,
         T=float(T_mean), T_floor=Tf, T_min=float(T_all[i_min]), z_T_min=float(Y_all[3, i_min]), nu0=nu0,
         rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma, S=S, D=D, q_top=q_top,
-        Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)), epsilon=eps,
+        Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)) if e < 1.0 else math.nan, epsilon=eps,
         T0_leading=math.nan if lead is None else lead.T0, knudsen_mass=1.0 / (2.0 * SQRT2 * sigma),
-        warnings=tuple(warns),
+        warnings=tuple(warns), floor=floor, D_drag=D_drag, D_collisional=D - D_drag, mu=mu,
         z_samples=Y_all[3].copy(), nu_samples=np.exp(Y_all[1]), T_samples=T_all, q_samples=Y_all[2].copy(),
         m_samples=N * np.exp(s_all),
     )

@@ -12,17 +12,27 @@ COLUMNS = ["N", "g", "e", "U0", "U2", "mu", "sigma", "T0", "epsilon", "nu0", "rh
            "Cpp", "D_collisional", "decay_length", "tail_offset", "feasible"]
 
 
+#: Extra columns of a model-`hydro` table (T0 is its mean T there, as in HydroSolution).
+HYDRO_COLUMNS = ["T", "T_floor", "T_min", "z_T_min", "D_drag"]
+
+
 def scan(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", model="dense",
-         mu=None, U2=None, source="auto", errors="coerce", warnings=False):
+         mu=None, U2=None, source="auto", errors="coerce", warnings=False, **hydro):
     """Solve many beds at once -> pandas.DataFrame: array arguments broadcast (numpy rules), one row per state.
 
     errors="coerce" (default) marks states too cold for the closure with feasible = False and NaN
     results; errors="raise" raises InfeasibleBedError instead.  warnings=True adds a `warnings`
     column (validity diagnostics joined by '; ').  `source` as in solve().  The solve is vectorised: one Newton iteration
-    serves the whole table.
+    serves the whole table.  model="hydro" solves the states one by one (solve(..., model="hydro"),
+    keywords top/transport/floor/rtol; columns T, T_floor, T_min, z_T_min, D_drag besides the common ones).
     """
     import pandas as pd  # lazy: keeps `import vibrobed.theory` light
 
+    if P.model_name(model) == "hydro":
+        return _scan_hydro(N, g, e, U0, U2, mu, sigma=sigma, drive=drive, closure=closure, source=source,
+                           errors=errors, warnings=warnings, **hydro)
+    if hydro:
+        raise P.TheoryInputError(f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/floor/rtol)")
     st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2,
                   source=source, errors=errors)
     df = pd.DataFrame({k: np.ravel(np.atleast_1d(st[k])) for k in COLUMNS})
@@ -35,10 +45,57 @@ def scan(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closur
     return df
 
 
+def _scan_hydro(N, g, e, U0, U2, mu, *, sigma, drive, closure, source, errors, warnings, **hydro):
+    """scan(model="hydro"): one boundary-value solve per state (about 40 ms of CPU each)."""
+    import pandas as pd
+
+    from .hydro import HYDRO_OPTIONS
+    from .solver import InfeasibleBedError, solve
+
+    unknown = sorted(set(hydro) - set(HYDRO_OPTIONS))
+    if unknown:
+        raise P.TheoryInputError(f"unknown parameter(s) {unknown} for model 'hydro' (it takes {list(HYDRO_OPTIONS)})")
+    if errors not in ("raise", "coerce"):
+        raise P.TheoryInputError(f"errors must be 'raise' or 'coerce', got {errors!r}")
+    given = {"N": N, "g": g, "e": e, "U0": U0, "U2": U2, "mu": mu, "sigma": sigma}
+    arrays = {k: np.asarray(v, dtype=float) for k, v in given.items() if v is not None}
+    shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    flat = {k: np.broadcast_to(a, shape).ravel() for k, a in arrays.items()}
+    size = int(np.prod(shape)) if shape else 1
+    rows, warns = [], []
+    for i in range(size):
+        kw = {k: float(a[i]) for k, a in flat.items()}
+        try:
+            s = solve(model="hydro", drive=drive, closure=closure, source=source, **kw, **hydro)
+        except InfeasibleBedError:
+            if errors == "raise":
+                raise
+            rows.append({"feasible": False, **{k: kw.get(k, np.nan) for k in ("N", "g", "e", "U0", "U2", "mu", "sigma")}})
+            warns.append("")
+            continue
+        row = {k: getattr(s, k) for k in COLUMNS if k not in ("feasible", "decay_length", "tail_offset")}
+        row.update({k: getattr(s, k) for k in HYDRO_COLUMNS})
+        row.update(decay_length=s.decay_length, tail_offset=np.nan, feasible=True)
+        row["mu"] = np.nan if s.mu is None else s.mu
+        rows.append(row)
+        warns.append("; ".join(s.warnings))
+    df = pd.DataFrame(rows, columns=COLUMNS + HYDRO_COLUMNS)
+    df["feasible"] = df["feasible"].astype(bool)
+    df.insert(0, "model", "hydro")
+    df.insert(1, "closure", closure)
+    df.insert(2, "drive", drive)
+    df.insert(3, "source", P.source_name(source, drive))
+    if warnings:
+        df["warnings"] = warns
+    return df
+
+
 def family(sets: dict | None = None, n: int = 200, *, closure: str = "paper", drive: str = "symmetric-sawtooth",
-           model: str = "dense", source: str = "auto"):
+           model: str = "dense", source: str = "auto", **hydro):
     """The Fig. 4 family: for each McNamara-Luding set (label -> params) n states over U0 from the
-    coldest admissible bed to a dilute one.  Returns one table with a `set` column."""
+    coldest admissible bed to a dilute one.  Returns one table with a `set` column.  model="hydro"
+    (keywords top/transport/floor/rtol) solves each state (states without a steady fluid profile:
+    feasible = False)."""
     import pandas as pd
 
     sets = MCNAMARA_LUDING_SETS if sets is None else sets
@@ -46,7 +103,7 @@ def family(sets: dict | None = None, n: int = 200, *, closure: str = "paper", dr
     for label, p in sets.items():
         U0 = u0_grid(p, n, closure=closure, drive=drive, source=source)
         df = scan(p["N"], p["g"], p["e"], U0, sigma=p.get("sigma", 1.0), drive=drive, closure=closure, model=model,
-                  source=source)
+                  source=source, **hydro)
         df.insert(0, "set", label)
         frames.append(df)
     return pd.concat(frames, ignore_index=True)
