@@ -16,6 +16,7 @@ import pytest
 
 from vibrobed.theory import InfeasibleBedError, TheoryInputError, scan, solve
 from vibrobed.theory.closures import get_closure
+from vibrobed.theory.floor_input import kinetic_factor
 from vibrobed.theory.transport import Coefficients, dimensional, sonine_a2
 
 FIG1 = dict(N=3.0, g=1.0, e=0.905504, U0=6.0)  # dilute bed of the paper's Fig. 1
@@ -159,10 +160,116 @@ def test_errors_name_the_parameter():
     with pytest.raises(TheoryInputError, match="top"):
         solve(**FIG1, model="hydro", top="lid")
     with pytest.raises(TheoryInputError, match="mu"):
-        solve(3.0, 1.0, 0.9, 1.0, model="hydro", mu=0.1)
-    with pytest.raises(TheoryInputError, match="solve"):
-        scan(3.0, 1.0, 0.9, U0=[1.0, 2.0], model="hydro")
+        solve(3.0, 1.0, 0.9, 1.0, model="hydro", mu=-0.1)
+    with pytest.raises(TheoryInputError, match="e \\(coefficient"):
+        solve(3.0, 1.0, None, 1.0, model="hydro")
+    with pytest.raises(TheoryInputError, match="floor"):
+        solve(**FIG1, model="hydro", floor="exact")
+    with pytest.raises(TheoryInputError, match="floor 'kinetic'.*N g U0"):
+        solve(**CENTRAL, drive="asymmetric-sawtooth", source="paper", model="hydro", floor="kinetic")
+    with pytest.raises(TheoryInputError, match="floor"):
+        scan(3.0, 1.0, 0.9, U0=[1.0, 2.0], floor="kinetic")  # a hydro keyword for the vectorised models
     with pytest.raises(TheoryInputError, match="top"):
         solve(**FIG1, top="knudsen")  # a hydro keyword for a leading-order model
     with pytest.raises(InfeasibleBedError, match="too cold"):
         solve(3.2, 1.0, 0.95, 0.1, model="hydro")
+
+
+# --- the floor condition --------------------------------------------------------------------------
+def _local_S0(s):
+    chi = float(get_closure(s.closure).g0(s.nu0))
+    return 2 * math.sqrt(2 / math.pi) * math.sqrt(s.T_floor) * s.U2 * chi * s.rho0
+
+
+@pytest.mark.parametrize("kw", [FIG1, FIG2, dict(CENTRAL, drive="sine")], ids=["fig1", "fig2", "central-sine"])
+def test_floor_conditions_put_their_input_into_the_bed(kw):
+    lead = solve(**kw, model="hydro", floor="leading")
+    kin = solve(**kw, model="hydro", floor="kinetic")
+    assert lead.floor == "leading" and kin.floor == "kinetic"
+    assert lead.S == pytest.approx(_local_S0(lead), rel=1e-12)  # the paper's S0, local floor values
+    tau = kin.U0 / math.sqrt(kin.T_floor)
+    assert kin.S == pytest.approx(_local_S0(kin) * kinetic_factor(kin.drive, tau), rel=1e-12)
+    for s in (lead, kin):
+        assert s.D == pytest.approx(s.S, rel=1e-8)
+    # at tau ~ 0.5 the kinetic input exceeds S0 (+1.5-2 %): a hotter bed
+    assert 0.3 < tau < 0.7 and kin.T > lead.T
+
+
+def test_floor_condition_is_irrelevant_for_the_asymmetric_sawtooth():
+    a = solve(**CENTRAL, drive="asymmetric-sawtooth", model="hydro", floor="kinetic")
+    b = solve(**CENTRAL, drive="asymmetric-sawtooth", model="hydro", floor="leading")
+    assert a.S == b.S == pytest.approx(CENTRAL["N"] * CENTRAL["g"] * CENTRAL["U0"], rel=1e-15)
+    assert a.T == pytest.approx(b.T, rel=1e-12)
+
+
+def test_kinetic_floor_tends_to_the_leading_one_as_U0_over_sqrt_T_vanishes():
+    # the quasi-elastic series at a fixed leading-order state: U0^2/T ~ (1 - e), the correction ~ (1 - e)
+    devs = []
+    for e in (0.99, 0.999, 0.9999):
+        U2 = 0.5 * (1 - e**2) / (1 - 0.9**2)
+        kin = solve(3.0, 1.0, e, U2=U2, model="hydro", floor="kinetic")
+        lead = solve(3.0, 1.0, e, U2=U2, model="hydro", floor="leading")
+        devs.append(abs(kin.T / lead.T - 1))
+    assert devs[1] < 0.15 * devs[0] and devs[2] < 0.15 * devs[1]
+
+
+# --- drag ----------------------------------------------------------------------------------------
+FIG3 = dict(N=20.0, g=20.0, mu=0.1, U0=5.0, drive="sine")  # figures/fig3.py parameters(): elastic, drag only
+
+
+def test_drag_dissipates_the_input_and_is_2_mu_N_T():
+    s = solve(**FIG3, model="hydro")
+    assert s.mu == 0.1 and s.e == 1.0 and math.isnan(s.Cpp)
+    assert s.D == pytest.approx(s.S, rel=1e-8)
+    assert s.D_drag == pytest.approx(2 * s.mu * s.N * s.T, rel=1e-7)  # int 2 mu n T dz = 2 mu N T
+    assert s.D_collisional == pytest.approx(0.0, abs=1e-7 * s.S)  # elastic disks: no collisional loss
+    # conduction carries the heat up from the floor: T falls, the bed is colder than the isothermal T0
+    z = np.linspace(0.5, 40.0, 30)
+    assert (np.diff(s.temperature(z)) < 0).all()
+    assert s.T < solve(**FIG3).T0 < s.T_floor
+    # with inelastic disks as well, both losses share the input
+    both = solve(**FIG3, e=0.99, model="hydro")
+    assert both.D_drag + both.D_collisional == pytest.approx(both.S, rel=1e-8)
+    assert both.D_collisional > 0 and both.T < s.T
+
+
+def test_drag_vanishing_gives_the_inelastic_hydro_model():
+    base = solve(**FIG1, model="hydro")
+    for mu, tol in ((1e-4, 1e-2), (1e-6, 1e-4)):
+        s = solve(**FIG1, mu=mu, model="hydro")
+        assert abs(s.T / base.T - 1) < tol and s.D_drag / s.D < 10 * tol
+
+
+def test_elastic_drag_limit_is_the_dense_drag_theory():
+    # e = 1, mu -> 0 with <U^2> ~ mu: the dense drag state (D = 2 mu N T0) is fixed, and the drag per
+    # conduction time (mu N sqrt(T)/g) vanishes, so T becomes uniform: T -> T0, h -> h_dense
+    devs = []
+    for mu in (1e-1, 1e-2, 1e-3, 1e-4):
+        U2 = 50.0 * mu
+        dense = solve(3.0, 1.0, U2=U2, mu=mu)
+        hyd = solve(3.0, 1.0, U2=U2, mu=mu, model="hydro")
+        assert hyd.D == pytest.approx(2 * mu * 3.0 * hyd.T, rel=1e-7)
+        devs.append((abs(hyd.T / dense.T0 - 1), abs(hyd.h / dense.h - 1), (hyd.T_floor - hyd.T_min) / hyd.T))
+    for a, b in zip(devs, devs[1:]):
+        assert all(y < 0.2 * x for x, y in zip(a, b))
+    assert max(devs[-1]) < 2e-3
+
+
+def test_drag_with_the_rising_floor_source():
+    s = solve(N=3.0, g=1.0, U0=1.0, mu=0.05, drive="asymmetric-sawtooth", model="hydro")
+    assert s.source == "rising-floor" and s.S == pytest.approx(3.0, rel=1e-15)
+    assert s.D_drag == pytest.approx(s.S, rel=1e-7)  # N g U0 = 2 mu N T
+    assert s.T == pytest.approx(1.0 / (2 * 0.05), rel=1e-6)  # T = g U0/(2 mu), whatever the profile
+
+
+# --- scan / family --------------------------------------------------------------------------------
+def test_scan_solves_each_state_and_coerces_infeasible_ones():
+    U0 = np.array([0.1, 1.0, 3.0])
+    df = scan(3.2, 1.0, 0.95, U0=U0, model="hydro", floor="leading")
+    assert list(df["feasible"]) == [False, True, True]
+    for i in (1, 2):
+        s = solve(3.2, 1.0, 0.95, U0[i], model="hydro", floor="leading")
+        assert df["T"][i] == s.T and df["T0"][i] == s.T and df["h"][i] == s.h and df["T_floor"][i] == s.T_floor
+    assert df["T"].isna()[0] and (df["model"] == "hydro").all()
+    with pytest.raises(InfeasibleBedError):
+        scan(3.2, 1.0, 0.95, U0=U0, model="hydro", errors="raise")

@@ -106,8 +106,8 @@ class _Problem:
 
     def rhs(self, s, y):
         m = self.N * math.exp(s)
-        T = math.exp(min(y[0], 700.0))  # a trial floor far too hot runs away upwards (the `runaway` event)
-        nu = math.exp(max(y[1], -700.0))
+        T = math.exp(y[0])
+        nu = math.exp(y[1])
         q = y[2]
         st = self.c.state(nu)
         n = nu / self.area
@@ -131,6 +131,7 @@ class _Problem:
     collapse.terminal = True
 
     def runaway(self, s, y):  # T grows without bound upwards: heat flows down from the top (too hot a floor)
+        self.last_lnT = y[0]  # evaluated at every accepted step: which way a failing trial profile went (_shoot)
         return self.lnT_floor + 25.0 - y[0]
 
     runaway.terminal = True
@@ -162,7 +163,7 @@ class _Problem:
         from scipy.integrate import solve_ivp
 
         self.isothermal = False
-        self.lnT_floor = math.log(T_floor)
+        self.lnT_floor = self.last_lnT = math.log(T_floor)
         y0 = [math.log(T_floor), math.log(nu0), S, 0.0, 0.0, 0.0]
         s_end = math.log(M_TOP)
         events = [self.collapse] + ([self.knudsen] if top == "knudsen" else []) + [self.runaway]
@@ -182,8 +183,10 @@ def _shoot(pb: _Problem, lnTf, source, U0, U2, top, rtol):
         return 1.0  # too cold a floor: excess input, as on the cold side of the root
     try:
         sol, collapsed, _ = pb.integrate(Tf, nu0, S, top, rtol)
-    except (OverflowError, ZeroDivisionError):  # the profile ran away upwards: far too hot a floor
-        return -1.0
+    except (OverflowError, ZeroDivisionError):
+        # a trial profile that runs away before an event stops it: T up (heat flowing down from the top,
+        # too hot a floor: input short of the dissipation) or T down (too cold: energy left over)
+        return -1.0 if pb.last_lnT > pb.lnT_floor else 1.0
     return sol.y[2, -1] / S
 
 
