@@ -177,7 +177,7 @@ def _theory_table(table: dict) -> dict:
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
 @click.option("--top", type=click.Choice(HYDRO_TOPS), default=None, help="model hydro: the rarefied top [navier-stokes]")
 @click.option("--floor", type=click.Choice(HYDRO_FLOORS), default=None,
-              help="model hydro: floor input, kinetic (all orders in U0/T^(1/2)) or the paper's leading S0 [kinetic]")
+              help="model hydro: floor input, the paper's leading S0 or kinetic (all orders in U0/T^(1/2)) [leading]")
 @click.option("--transport", type=click.Choice(HYDRO_TRANSPORTS), default=None,
               help="model hydro: Enskog (dense) or Boltzmann (dilute) coefficients [enskog]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),

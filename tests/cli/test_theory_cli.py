@@ -120,3 +120,27 @@ def test_cli_choices_are_the_names_the_theory_accepts():
     assert sorted(cli.DRIVE_NAMES) == sorted(DRIVES)
     assert sorted(cli.MODEL_NAMES) == sorted(MODELS)
     assert sorted(cli.SOURCE_NAMES) == sorted(SOURCES)
+
+
+def test_theory_hydro_json_has_the_stable_keys_and_takes_the_hydro_options():
+    args = ["theory", "--N", "3", "--g", "1", "--e", "0.905504", "--U0", "6", "--model", "hydro", "--json"]
+    data = json.loads(run(*args).output)
+    for key in ("T", "T0", "T_floor", "h", "h0", "x", "Cpp", "D", "S", "nu0", "epsilon"):
+        assert data[key] is not None, key
+    s = solve(3.0, 1.0, 0.905504, 6.0, model="hydro")
+    assert data["T"] == pytest.approx(s.T, rel=1e-12) and data["floor"] == "leading"
+    kin = json.loads(run(*args, "--floor", "kinetic", "--top", "knudsen", "--transport", "dilute").output)
+    s = solve(3.0, 1.0, 0.905504, 6.0, model="hydro", floor="kinetic", top="knudsen", transport="dilute")
+    assert kin["T"] == pytest.approx(s.T, rel=1e-12) and kin["floor"] == "kinetic" and kin["top"] == "knudsen"
+    drag = json.loads(run("theory", "--N", "20", "--g", "20", "--U0", "5", "--mu", "0.1", "--drive", "sine",
+                          "--model", "hydro", "--json").output)
+    assert drag["D_drag"] == pytest.approx(2 * 0.1 * 20 * drag["T"], rel=1e-7) and drag["Cpp"] is None
+
+
+def test_theory_hydro_options_are_refused_for_the_leading_order_models(tmp_path):
+    r = CliRunner().invoke(main, ["theory", "--N", "3", "--g", "1", "--e", "0.9", "--U0", "1", "--floor", "leading"])
+    assert r.exit_code != 0 and "floor" in r.output and "hydro" in r.output
+    cfg = tmp_path / "t.toml"
+    cfg.write_text('[theory]\nN = 3.0\ng = 1.0\ne = 0.905504\nU0 = 6.0\nmodel = "hydro"\nfloor = "kinetic"\n')
+    data = json.loads(run("theory", "--config", str(cfg), "--json").output)
+    assert data["floor"] == "kinetic"

@@ -5,9 +5,9 @@ Equations (z up, no mean flow, m = 1, d = 2; coefficients in transport.py):
     dq/dz = -Gamma - 2 mu_d n T,  Gamma = zeta n T  (Sonine-corrected cooling rate, Enskog chi;
                                                   mu_d: the linear drag coefficient, `mu=`)
     q     = -kappa dT/dz - mu dn/dz
-Boundary conditions: q(0) = S (floor input, `floor=`: "kinetic", the input of the Maxwellian
-half-flux at the floor to all orders in U0/T_f^(1/2) (floor_input.py), or "leading", the paper's
-S0 with the local floor values; N g U0 for the asymmetric sawtooth either way), q -> 0 at the top,
+Boundary conditions: q(0) = S (floor input, `floor=`: "leading" (default), the paper's S0 with the
+local floor values, or "kinetic", the input of the Maxwellian half-flux at the floor to all orders
+in U0/T_f^(1/2) (floor_input.py); N g U0 for the asymmetric sawtooth either way), q -> 0 at the top,
 int n dz = N.
 
 Method: the column mass above z, m(z) = int_z^inf n dz', is the independent variable.  Hydrostatics
@@ -40,8 +40,10 @@ SQRT2 = math.sqrt(2.0)
 TOPS = ("navier-stokes", "knudsen")
 #: Floor conditions: the kinetic input (floor_input.py) or the paper's leading-order S0.
 FLOORS = ("kinetic", "leading")
-#: The default floor condition (docs/theory.md, "Boundary conditions": what agrees with our simulations).
-DEFAULT_FLOOR = "kinetic"
+#: The default floor condition: the one closer to our simulations (docs/theory.md, "Boundary conditions"):
+#: the kinetic input adds 0.4-2 % to S and the model's dilute beds are already too hot (it has no
+#: depleted floor layer), so "leading" is closer there; the dense Fig. 2/3 beds prefer "kinetic".
+DEFAULT_FLOOR = "leading"
 #: The keywords solve(..., model="hydro") passes on to solve_hydro beyond the common ones.
 HYDRO_OPTIONS = ("top", "transport", "floor", "rtol")
 #: Top of the integration in the column mass, m_top / N (Navier-Stokes top).
@@ -291,7 +293,8 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
     """Solve model `hydro` for one bed (see the module docstring and docs/theory.md).
 
     mu > 0 adds the drag dissipation 2 mu n T to the energy balance (e may then be None or 1: elastic
-    disks, drag the only loss); floor: "kinetic" (default) or "leading" (the paper's S0).
+    disks, drag the only loss); floor: "leading" (default, the paper's S0 with the local floor values)
+    or "kinetic" (floor_input.py: all orders in U0/T_f^(1/2), repeated contacts).
     """
     from scipy.optimize import brentq
 
