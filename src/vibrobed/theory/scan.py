@@ -66,7 +66,8 @@ def _scan_hydro(N, g, e, U0, U2, mu, *, sigma, drive, closure, source, errors, w
     for i in range(size):
         kw = {k: float(a[i]) for k, a in flat.items()}
         try:
-            s = solve(model="hydro", drive=drive, closure=closure, source=source, **kw, **hydro)
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # trial profiles of cold beds
+                s = solve(model="hydro", drive=drive, closure=closure, source=source, **kw, **hydro)
         except InfeasibleBedError:
             if errors == "raise":
                 raise
