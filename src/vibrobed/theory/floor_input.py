@@ -48,8 +48,8 @@ the sine (<cos^4>/(6 <cos^2>)).  It equals the first correction of the Maxwellia
 Maxwellian at the floor, each disk hit at most once with the rate (v + W)_+, see
 `maxwellian_flux_factor`), because a uniform phase-space density is invariant under the floor's
 measure-preserving map (Liouville): the two differ only where f differs from f(0), at O(tau^4).  At
-O(tau^4) the repeated contacts make the exact input smaller: at tau = 0.5, +1.5 % (sawtooth) instead of
-the Maxwellian flux's +4 %; for tau >~ 1.2 the input falls below S0.
+O(tau^4) the repeated contacts make the exact input smaller: at tau = 0.5, +2.1 % (sawtooth) instead of
+the Maxwellian flux's +4.1 %; beyond tau = 0.874 (sawtooth) or 1.579 (sine) it falls below S0.
 
 The asymmetric sawtooth needs none of this: every contact meets the floor rising at +U0 and the
 floor carries the weight on average, so S = N g U0 exactly (the dense model's `rising-floor` source).
