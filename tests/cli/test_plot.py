@@ -258,8 +258,10 @@ def test_a_run_with_drag_draws_D_drag_and_the_theory_with_mu(tmp_path_factory):
         th = artist(fig, "theory:nu:dense")
         np.testing.assert_allclose(th.get_ydata(), sol.profile(np.asarray(th.get_xdata())), rtol=1e-13)
         assert sol.T0 != solve(N=N_DISKS / WIDTH, g=1.0, e=E, U0=U0).T0  # mu changed the theory
-        assert "hydro theory: no solution: mu (viscous drag) is not in model 'hydro'" in " ".join(
-            table_text(fig).split())
+        hyd = solve(N=N_DISKS / WIDTH, g=1.0, e=E, U0=U0, mu=0.05, model="hydro")  # hydro has the drag too
+        th = artist(fig, "theory:nu:hydro")
+        np.testing.assert_allclose(th.get_ydata(), hyd.profile(np.asarray(th.get_xdata())), rtol=1e-13)
+        assert hyd.D_drag > 0
     finally:
         plt.close(fig)
 
