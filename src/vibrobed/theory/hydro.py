@@ -184,7 +184,8 @@ def _shoot(pb: _Problem, lnTf, source, U0, U2, top, rtol):
     if not math.isfinite(nu0):
         return 1.0  # too cold a floor: excess input, as on the cold side of the root
     try:
-        sol, collapsed, _ = pb.integrate(Tf, nu0, S, top, rtol)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a trial profile may run away
+            sol, collapsed, _ = pb.integrate(Tf, nu0, S, top, rtol)
     except (OverflowError, ZeroDivisionError):
         # a trial profile that runs away before an event stops it: T up (heat flowing down from the top,
         # too hot a floor: input short of the dissipation) or T down (too cold: energy left over)
