@@ -131,3 +131,26 @@ def test_floor_input_is_the_paper_times_the_factor_and_errors_name_the_field():
         F.floor_input_monte_carlo("sine", 1.0, 1.0, amplitude=0.0)
     with pytest.raises(TheoryInputError, match="T "):
         F.floor_input_monte_carlo("sine", 1.0, -1.0)
+
+
+def test_the_engine_gives_the_kinetic_energy_per_floor_contact_not_the_leading_order():
+    # Fig. 1 bed (eps = 0.3, N sigma = 3, U0 = 6, tau = U0/T^(1/2) ~ 0.5-0.6 at the floor): the energy
+    # the floor gives per contact, S L t / contacts, is 4 U0^2 K(tau) / (contacts per incoming disk) for a
+    # Maxwellian incoming half-flux, about 135-137 for T_in = 90-140, not the leading order's 4 U0^2 = 144
+    from vibrobed.runner import run
+
+    U0, width = 6.0, 100.0
+    cfg = {"system": {"kind": "bed", "n_disks": 300, "width": width},
+           "physics": {"e": 0.905504, "e_wall": 1.0, "tc": 1e-5, "g": 1.0, "T": 95.0},
+           "drive": {"waveform": "symmetric-sawtooth", "U0": U0, "amplitude": 0.01},
+           "run": {"seed": 3, "equilibrate": 300.0, "duration": 1500.0, "sample_every": 1.0}}
+    summary = run(cfg, progress=False).summary
+    per_contact = summary["S"] * width * summary["duration"] / summary["floor_collisions"]
+    rel_err = summary["S_err"] / summary["S"] + 1.0 / math.sqrt(summary["floor_collisions"])
+    kinetic = []
+    for T_in in (0.95 * summary["T"], 1.5 * summary["T"]):  # the incoming disks: between the mean T and the floor's
+        mc = F.floor_input_monte_carlo("symmetric-sawtooth", U0, T_in, amplitude=0.01, speeds=4096, seed=1)
+        kinetic.append(mc.gain / mc.contacts)
+    lo, hi = min(kinetic), max(kinetic)
+    assert lo * (1 - 3 * rel_err) < per_contact < hi * (1 + 3 * rel_err)
+    assert per_contact < 4 * U0**2 * (1 - 3 * rel_err)  # one contact per disk (the leading order) is excluded
