@@ -175,7 +175,8 @@ def _theory_table(table: dict) -> dict:
               help="energy source: paper S0, rising-floor S = N g U0 (asymmetric sawtooth), auto [auto]")
 @click.option("--mu", type=float, default=None, help="linear drag coefficient (selects viscous dissipation)")
 @click.option("--sigma", type=float, default=None, help="disk diameter [1]")
-@click.option("--top", type=click.Choice(HYDRO_TOPS), default=None, help="model hydro: the rarefied top [navier-stokes]")
+@click.option("--top", type=click.Choice(HYDRO_TOPS), default=None,
+              help="model hydro: the rarefied top [navier-stokes]")
 @click.option("--floor", type=click.Choice(HYDRO_FLOORS), default=None,
               help="model hydro: floor input, the paper's leading S0 or kinetic (all orders in U0/T^(1/2)) [leading]")
 @click.option("--transport", type=click.Choice(HYDRO_TRANSPORTS), default=None,

@@ -32,7 +32,8 @@ def scan(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closur
         return _scan_hydro(N, g, e, U0, U2, mu, sigma=sigma, drive=drive, closure=closure, source=source,
                            errors=errors, warnings=warnings, **hydro)
     if hydro:
-        raise P.TheoryInputError(f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/floor/rtol)")
+        raise P.TheoryInputError(
+            f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/floor/rtol)")
     st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2,
                   source=source, errors=errors)
     df = pd.DataFrame({k: np.ravel(np.atleast_1d(st[k])) for k in COLUMNS})
@@ -71,7 +72,8 @@ def _scan_hydro(N, g, e, U0, U2, mu, *, sigma, drive, closure, source, errors, w
         except InfeasibleBedError:
             if errors == "raise":
                 raise
-            rows.append({"feasible": False, **{k: kw.get(k, np.nan) for k in ("N", "g", "e", "U0", "U2", "mu", "sigma")}})
+            inputs = ("N", "g", "e", "U0", "U2", "mu", "sigma")
+            rows.append({"feasible": False, **{k: kw.get(k, np.nan) for k in inputs}})
             warns.append("")
             continue
         row = {k: getattr(s, k) for k in COLUMNS if k not in ("feasible", "decay_length", "tail_offset")}

@@ -325,7 +325,8 @@ def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closu
     (= <U^2>).  `source` selects the energy input: "paper" (the paper's S0 for every drive),
     "rising-floor" (S = N g U0, exact for the asymmetric sawtooth) or "auto" (rising-floor for the
     asymmetric sawtooth, paper otherwise).  model="hydro" solves the steady Navier-Stokes hydrodynamics
-    (hydro.py; extra keywords `top`, `transport`, `floor`, `rtol`; `mu` adds the drag) and returns a HydroSolution.  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
+    (hydro.py; extra keywords `top`, `transport`, `floor`, `rtol`; `mu` adds the drag) and returns a
+    HydroSolution.  Raises TheoryInputError for bad input and InfeasibleBedError if the bed is too
     cold/heavy for the closure (the message names the coldest admissible T0 and U0).
     """
     for name, val in (("N", N), ("g", g), ("e", e), ("U0", U0), ("U2", U2), ("mu", mu), ("sigma", sigma)):
@@ -336,11 +337,13 @@ def solve(N, g, e=None, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closu
 
         unknown = sorted(set(hydro) - set(HYDRO_OPTIONS))
         if unknown:
-            raise P.TheoryInputError(f"unknown parameter(s) {unknown} for model 'hydro' (it takes {list(HYDRO_OPTIONS)})")
+            raise P.TheoryInputError(
+                f"unknown parameter(s) {unknown} for model 'hydro' (it takes {list(HYDRO_OPTIONS)})")
         return solve_hydro(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, U2=U2, source=source, mu=mu,
                            **hydro)
     if hydro:
-        raise P.TheoryInputError(f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/floor/rtol)")
+        raise P.TheoryInputError(
+            f"unknown parameter(s) {sorted(hydro)} (only model 'hydro' takes top/transport/floor/rtol)")
     st = evaluate(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, model=model, mu=mu, U2=U2, source=source)
     s = {k: float(v) for k, v in st.items() if k != "feasible"}
     warns = tuple(diagnostics(st, closure, model)[0])
