@@ -56,7 +56,8 @@ from typing import Callable
 import numpy as np
 
 from . import params as P
-from .hydro import M_TOP, SQRT2, TOPS, HydroError, HydroSolution
+from .floor_input import kinetic_factor
+from .hydro import FLOORS, M_TOP, SQRT2, TOPS, HydroError, HydroSolution
 from .rest import rest_height
 from .transport import Coefficients, sonine_a2
 
@@ -143,6 +144,13 @@ def leading_floor_input(U2: float) -> FloorInput:
     vertical component: S = 2 sqrt(2/pi) Ty^(1/2) <U^2> chi0 n0."""
     k = 2.0 * math.sqrt(2.0 / math.pi) * U2
     return lambda Ty, n0, chi0: k * math.sqrt(Ty) * chi0 * n0
+
+
+def kinetic_floor_input(U2: float, drive: str, U0: float) -> FloorInput:
+    """The kinetic floor input of model `hydro` (floor_input.py: all orders in U0/Ty^(1/2), repeated
+    contacts), seen by the vertical component: the leading S0 times kinetic_factor(U0/Ty^(1/2))."""
+    lead = leading_floor_input(U2)
+    return lambda Ty, n0, chi0: lead(Ty, n0, chi0) * kinetic_factor(drive, U0 / math.sqrt(Ty))
 
 
 def rising_floor_input(N: float, g: float, U0: float) -> FloorInput:
@@ -322,11 +330,14 @@ def _isotropic_nu(pb, target):
 
 def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", closure="paper", U2=None,
                       source="auto", top="navier-stokes", transport="enskog", rtol=1e-5,
-                      floor_input: FloorInput | None = None, flux: str = "moment",
+                      floor: str = "leading", floor_input: FloorInput | None = None, flux: str = "moment",
                       nodes: int = 120) -> HydroAnisoSolution:
     """Solve model `hydro-aniso` for one bed (module docstring; docs/theory.md).
 
-    floor_input: None (the input of model `hydro`, see `source`, with the vertical temperature), or a
+    floor: "leading" (the paper's S0 with the local floor values, as model `hydro`'s default) or
+    "kinetic" (floor_input.py), both seen by the vertical temperature; the asymmetric sawtooth's
+    input is N g U0 either way.
+    floor_input: None (the input `floor` and `source` select), or a
     callable floor_input(Ty_floor, n0, chi0) -> S, the energy input per unit width for the vertical
     temperature, number density and contact value at the floor.  rtol: tolerance of the collocation
     solver (scipy solve_bvp, 4th order; T, h, Cpp converge to ~1e-6 at the default 1e-5, and
@@ -354,9 +365,15 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
     U0, U2 = P.mean_square_floor_velocity(U0, U2, drive)
     U0, U2 = float(U0), float(U2)
     src = P.source_name(source, drive)
+    floor = P.choice("floor", floor, FLOORS)
     if floor_input is None:
-        floor_input = rising_floor_input(N, g, U0) if src == "rising-floor" else leading_floor_input(U2)
-        floor_name = src
+        if src == "rising-floor":
+            floor_input = rising_floor_input(N, g, U0)
+        elif floor == "kinetic":
+            floor_input = kinetic_floor_input(U2, drive, U0)
+        else:
+            floor_input = leading_floor_input(U2)
+        floor_name = src if src == "rising-floor" or floor == "leading" else "kinetic"
     elif callable(floor_input):
         floor_name = getattr(floor_input, "__name__", "")
         floor_name = floor_name if floor_name and not floor_name.startswith("<") else "custom"  # a lambda
@@ -431,7 +448,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         x2 = np.linspace(x_end, x_top, 1001)
         parts_x.append(x2[1:])
         parts_y.append(iso.sol(x2)[:, 1:])
-    meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, top=top, flux=flux,
+    meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, floor=floor, top=top, flux=flux,
                 T0_leading=math.nan if lead is None else lead.T0)
     return _solution(pb, np.concatenate(parts_x), np.concatenate(parts_y, axis=1), x_end, floor_input, meta)
 
@@ -479,7 +496,7 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
         warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
     return HydroAnisoSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
-        source=meta["source"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]),
+        source=meta["source"], floor=meta["floor"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]),
         T_min=float(T[i_min]),
         z_T_min=float(z[i_min]), nu0=nu0, rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma,
         S=S, D=D, q_top=float(q[-1]), Cpp=D / ((1.0 - e) * N**2 * sigma * g * math.sqrt(T_mean / 2.0)), epsilon=eps,
