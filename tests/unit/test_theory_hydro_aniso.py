@@ -260,6 +260,21 @@ def test_floor_input_is_one_argument():
     assert asym.S == pytest.approx(CENTRAL["N"] * CENTRAL["g"] * CENTRAL["U0"], rel=1e-14)
 
 
+def test_kinetic_floor_is_the_leading_input_times_the_kinetic_factor_of_the_vertical_temperature():
+    from vibrobed.theory.floor_input import kinetic_factor
+
+    kin = solve(**FIG1, model="hydro-aniso", floor="kinetic")
+    chi0 = float(_AnisoProblem(3.0, 1.0, FIG1["e"], 1.0, "paper", True).c.g0(kin.nu0))
+    lead_S = 2 * math.sqrt(2 / math.pi) * math.sqrt(kin.Ty_floor) * 36.0 * chi0 * kin.rho0
+    assert kin.S == pytest.approx(lead_S * kinetic_factor("symmetric-sawtooth", 6.0 / math.sqrt(kin.Ty_floor)),
+                                  rel=1e-9)
+    assert kin.floor == "kinetic" and kin.S > solve(**FIG1, model="hydro-aniso").S  # K > 1 at U0/Ty^(1/2) ~ 0.5
+    asym = solve(**CENTRAL, model="hydro-aniso", drive="asymmetric-sawtooth", floor="kinetic")
+    assert asym.S == pytest.approx(CENTRAL["N"] * CENTRAL["g"] * CENTRAL["U0"], rel=1e-14)
+    with pytest.raises(TheoryInputError, match="floor"):
+        solve(**FIG1, model="hydro-aniso", floor="maxwell")
+
+
 def test_knudsen_top_differs_little_for_a_thick_bed():
     ns = solve(**FIG1, model="hydro-aniso")
     kn = solve(**FIG1, model="hydro-aniso", top="knudsen")
