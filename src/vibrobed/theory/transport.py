@@ -18,15 +18,16 @@ Reduced coefficients (alpha = e, chi = g0(nu), d = 2):
     zeta*     = (d+2)/(4d) chi (1-a^2) (1 + 3 a2/16)
     nu_kappa* = chi (1+a)/d [ (d-1)/2 + 3(d+8)(1-a)/16 + (4 + 5d - 3(4-d) a) a2 / 512 ]
     p*        = 1 + 2^(d-2) (1+a) nu chi                       (Enskog pressure factor)
-    kappa_k*  = (d-1)/d [1 + (1+p*) a2 + 3 2^(d-3)/(d+2) nu chi (1+a)^2 (2a-1)] / (nu_kappa* - 2 zeta*)
+    kappa_k*  = (d-1)/d [1 + 2 a2 + 3 2^(d-3)/(d+2) nu chi (1+a)^2 (2a-1 + (1+a) a2)] / (nu_kappa* - 2 zeta*)
     kappa*    = kappa_k* [1 + 3 2^(d-2)/(d+2) (1+a) nu chi] + 2^(2d+1)(d-1)/((d+2)^2 pi) nu^2 chi (1+a)(1 + 7 a2/16)
     mu_k*     = 2 [ (1 + nu chi'/chi) zeta* kappa_k*
                     + (d-1)/d (p* + 2^(d-2) (1+a) nu (chi + nu chi')) a2
-                    - 2^(d-1)/(d+2) nu chi (1 + nu chi'/(2 chi)) (1+a) a (1-a) ] / (2 nu_kappa* - 3 zeta*)
+                    - 3 2^(d-2)(d-1)/(d(d+2)) nu chi (1 + nu chi'/(2 chi)) (1+a) a (1-a) ] / (2 nu_kappa* - 3 zeta*)
     mu*       = mu_k* [1 + 3 2^(d-2)/(d+2) (1+a) nu chi]
     kappa = kappa0 kappa*,  mu = (T kappa0 / n) mu*,  Gamma = zeta* nu0 n T.
-In the Enskog forms, the products of a2 with nu chi inside kappa_k* and mu_k* are dropped (their
-d = 2 coefficients could not be checked against a source; they are below 1e-3 relative at e >= 0.9).
+The a2 part of the collisional-transfer term of mu_k* (GD99/MFIX at d = 3:
+-(4/5) nu chi (1 + nu chi'/(2chi)) (1+a) (1/4)(4/3 + a(1-a)) c*) is left out: its d = 2 coefficient is
+not settled (about 15 % of that term at e = 0.9, i.e. up to ~0.5 % in the bed's T; docs/theory.md).
 """
 
 from __future__ import annotations
@@ -35,6 +36,12 @@ import math
 
 SQRTPI = math.sqrt(math.pi)
 D = 2  # space dimension
+
+
+#: Prefactor of the collisional-transfer term of mu_k*: 3 2^(d-2)(d-1)/(d(d+2)) = 3/8 at d = 2 (4/5 at
+#: d = 3, GD99/MFIX); the form 2^(d-1)/(d+2) also gives 4/5 at d = 3 but 1/2 at d = 2, which a Monte Carlo
+#: of the d = 2 projection rules out (docs/theory.md).
+MU_K_TRANSFER = 3.0 * 2.0 ** (D - 2) * (D - 1.0) / (D * (D + 2.0))
 
 
 def sonine_a2(e: float) -> float:
@@ -66,13 +73,16 @@ class Coefficients:
             nc = nu * chi
             pstar = 1.0 + 2.0 ** (D - 2) * (1.0 + a) * nc
             coll = 1.0 + 3.0 * 2.0 ** (D - 2) / (D + 2.0) * (1.0 + a) * nc
-            kk = (D - 1.0) / D * (1.0 + (1.0 + pstar) * a2 + 3.0 * 2.0 ** (D - 3) / (D + 2.0) * nc * (1.0 + a) ** 2 * (2.0 * a - 1.0))
+            # 2 a2 (not (1 + p*) a2) and the (1+a) a2 inside the bracket: MFIX's GD99 at d = 3, and a
+            # Monte Carlo of the d = 2 collisional-transfer projections (docs/theory.md)
+            kk = (D - 1.0) / D * (1.0 + 2.0 * a2
+                                  + 3.0 * 2.0 ** (D - 3) / (D + 2.0) * nc * (1.0 + a) ** 2 * (2.0 * a - 1.0 + (1.0 + a) * a2))
             kk /= nuk - 2.0 * zeta
             kappa = kk * coll + 2.0 ** (2 * D + 1) * (D - 1.0) / ((D + 2.0) ** 2 * math.pi) * nu * nc * (1.0 + a) * (1.0 + 7.0 * a2 / 16.0)
             muk = 2.0 * (
                 (1.0 + nu * dchi / chi) * zeta * kk
                 + (D - 1.0) / D * (pstar + 2.0 ** (D - 2) * (1.0 + a) * nu * (chi + nu * dchi)) * a2
-                - 2.0 ** (D - 1) / (D + 2.0) * nc * (1.0 + 0.5 * nu * dchi / chi) * (1.0 + a) * a * (1.0 - a)
+                - MU_K_TRANSFER * nc * (1.0 + 0.5 * nu * dchi / chi) * (1.0 + a) * a * (1.0 - a)
             ) / (2.0 * nuk - 3.0 * zeta)
             mu = muk * coll
         else:
