@@ -104,7 +104,8 @@ def test_markdown_tables_equal_comparison_csv(smoke):
         d = rows[rows["figure"] == name].reset_index(drop=True)
         assert len(body) == len(d) > 4
         models = [c for c in cols[2:] if not c.endswith(" dev")]
-        assert models[:2] == ["dense", "dilute"] and ("hydro" in models) == (name != "fig3")  # no drag in hydro yet
+        # hydro has the drag (Fig. 3); hydro-aniso has not yet
+        assert models[:3] == ["dense", "dilute", "hydro"] and ("hydro-aniso" in models) == (name != "fig3")
         for cells, (_, r) in zip(body, d.iterrows()):
             row = dict(zip(cols, cells))
             check_err_cell(row["simulation"], r["sim"], r["sim_err"])
@@ -162,7 +163,7 @@ def test_paragraphs_are_made_from_the_numbers(smoke):
         word = "colder" if r["dense_dev"] < 0 else "hotter"
         if abs(r["dense_nsigma"]) > 2:
             assert f"{pct} {word} than the dense leading order (T = {r['dense']:.4g})" in text
-    assert "The hydrodynamic model is not in this figure: mu (viscous drag)" in text  # Fig. 3, said, not hidden
+    assert "The anisotropic hydrodynamic model is not in this figure: mu (viscous drag)" in text  # Fig. 3, said
 
 
 # ------------------------------------------------------------------------------ self-contained HTML
@@ -273,9 +274,11 @@ def test_fig1_temperature_panel_and_density_maxima(smoke):
     fig = make("fig1", sim=sim, hydro=True)
     ax, axt = fig.axes
     hydro = fig._vibrobed_solutions["hydro"]
-    (line,) = [ln for ln in axt.get_lines() if ln.get_label().startswith("hydro")]
-    z, T = line.get_data()
-    assert np.allclose(T, hydro.temperature(z)) and T[0] == pytest.approx(hydro.T_floor, rel=1e-6)
+    for name in ("hydro", "hydro-aniso"):  # each model's T(z), exactly
+        sol = fig._vibrobed_solutions[name]
+        (line,) = [ln for ln in axt.get_lines() if ln.get_label().startswith(f"{name} $T")]
+        z, T = line.get_data()
+        assert np.allclose(T, sol.temperature(z)) and T[0] == pytest.approx(sol.T_floor, rel=1e-6)
     flat = [ln for ln in axt.get_lines() if "uniform" in ln.get_label()]
     assert len(flat) == 2 and all(np.ptp(ln.get_ydata()) == 0 for ln in flat)  # the leading order: uniform T0
     (bars,) = [c for c in axt.containers if isinstance(c, ErrorbarContainer)]
@@ -289,6 +292,8 @@ def test_fig1_temperature_panel_and_density_maxima(smoke):
     assert tm.above_floor and tm.z > 1.0
     stars = {ln.get_label().split()[0]: ln for ln in ax.get_lines() if ln.get_marker() == "*"}
     assert stars["hydro"].get_xdata()[0] == pytest.approx(tm.z) and stars["hydro"].get_ydata()[0] == pytest.approx(tm.nu)
+    ta = theory_density_maximum(fig._vibrobed_solutions["hydro-aniso"], z_top)
+    assert ta.above_floor and stars["hydro-aniso"].get_xdata()[0] == pytest.approx(ta.z)
     peak = simulated_density_maximum(sim)
     if peak.above_floor:
         assert stars["simulation"].get_xdata()[0] == peak.z and stars["simulation"].get_ydata()[0] == peak.nu

@@ -14,7 +14,10 @@ from ._common import footnote, new_figure, parameter_box, plot_points, restituti
 DENSE_STYLE = dict(color="C0", ls="-", lw=1.7)
 DILUTE_STYLE = dict(color="C3", ls=":", lw=1.7)
 HYDRO_STYLE = dict(color="C2", ls="--", lw=1.7)
-MODEL_STYLES = {"dense": DENSE_STYLE, "dilute": DILUTE_STYLE, "hydro": HYDRO_STYLE}
+ANISO_STYLE = dict(color="C4", ls="-.", lw=1.7)
+MODEL_STYLES = {"dense": DENSE_STYLE, "dilute": DILUTE_STYLE, "hydro": HYDRO_STYLE, "hydro-aniso": ANISO_STYLE}
+#: the beyond-leading-order models drawn with `hydro=True` (docs/theory.md)
+HYDRO_MODELS = ("hydro", "hydro-aniso")
 #: the simulated profile's maximum is looked for above this height (sigma): below it the floor
 #: layers the disks (contact peak, depleted layer), which no local-density theory describes
 LAYERING_HEIGHT = 2.0
@@ -22,17 +25,17 @@ LAYERING_HEIGHT = 2.0
 
 def theory_models(params: dict, *, drive: str, closure: str = "paper", hydro: bool = False):
     """({model: solution}, {model: why it is missing}) of the theories drawn on a profile figure:
-    dense and dilute always, hydro when asked and when `solve` offers it for these parameters
-    (today not with drag: then the reason is returned instead, and the model appears by itself
-    once the theory supports it)."""
+    dense and dilute always, hydro and hydro-aniso when asked and when `solve` offers them for these
+    parameters (hydro-aniso not with drag: then the reason is returned instead, and the model
+    appears by itself once the theory supports it)."""
     models = {"dense": solve(**params, closure=closure, drive=drive),
               "dilute": solve(**params, drive=drive, model="dilute")}
     missing = {}
-    if hydro:
+    for name in HYDRO_MODELS if hydro else ():
         try:
-            models["hydro"] = solve(**params, closure=closure, drive=drive, model="hydro")
+            models[name] = solve(**params, closure=closure, drive=drive, model=name)
         except TheoryInputError as err:
-            missing["hydro"] = str(err)
+            missing[name] = str(err)
     return models, missing
 
 
@@ -103,13 +106,14 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
     dense, dilute = models["dense"], models["dilute"]
     ztop = z_top if z_top is not None else max(dense.z_max, dilute.z_max) * 0.6  # hydro integrates far higher
     z = np.linspace(0.0, ztop, 600)
-    with_t = temperature_panel and (sim is not None or "hydro" in models)
+    with_t = temperature_panel and (sim is not None or any(m in models for m in HYDRO_MODELS))
     if with_t:
         fig, (ax, axt) = new_figure(5.2, 6.4, rows=2, height_ratios=(3, 2), sharex=True)
     else:
         fig, ax = new_figure()
     labels = {"dense": f"present analysis (dense, closure '{closure}')", "dilute": "low-density theory (Kumaran 1998)",
-              "hydro": "hydrodynamic model (heat conduction, T(z))"}
+              "hydro": "hydrodynamic model (heat conduction, T(z))",
+              "hydro-aniso": "anisotropic hydrodynamic model (Tx(z), Ty(z))"}
     for name, sol in models.items():
         ax.plot(z / dense.sigma, sol.profile(z), label=labels.get(name, name), **MODEL_STYLES.get(name, {}))
     plot_points(ax, sim, "z", "nu", xerr_key=None, yerr_key="nu_err", color="k", ms=2.8, label=sim_label)
@@ -130,14 +134,17 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
     if "hydro" in models:
         h = models["hydro"]
         lines.append(rf"hydro: $T$ = {h.T:.4g} (mean), $T_{{floor}}$ = {h.T_floor:.4g}, $\nu_0$ = {h.nu0:.3f}")
+    if "hydro-aniso" in models:
+        a = models["hydro-aniso"]
+        lines.append(rf"hydro-aniso: $T$ = {a.T:.4g}, $T_x$ = {a.Tx:.4g}, $T_y$ = {a.Ty:.4g}, $\nu_0$ = {a.nu0:.3f}")
     parameter_box(ax, lines)
     if with_t:
-        _mark_maxima(ax, sim, models.get("hydro"), ztop)
+        _mark_maxima(ax, sim, {m: models[m] for m in HYDRO_MODELS if m in models}, ztop)
         _temperature_panel(axt, sim, models, z)
         axt.set_xlabel(r"$z/\sigma$")
         note += "\nLower panel: T per velocity component (the leading order's T0 is uniform).\n" + (
             "Stars: the density maxima above the floor (simulation: running mean of its bins above z = 2 sigma)."
-            if sim is not None else "Star: the density maximum of the hydrodynamic model above the floor.")
+            if sim is not None else "Open stars: the density maxima of the hydrodynamic models above the floor.")
     else:
         ax.set_xlabel(r"$z/\sigma$")
     ax.legend(**(legend or {"loc": "center right"}), frameon=False)
@@ -147,19 +154,20 @@ def profile_figure(params: dict, *, closure: str, drive: str, sim, z_top: float 
     return fig
 
 
-def _mark_maxima(ax, sim, hydro, ztop):
-    """Star the density maximum of the simulation and of hydro (when above the floor), z and nu in the legend."""
+def _mark_maxima(ax, sim, hydro: dict, ztop):
+    """Star the density maximum of the simulation and of each hydrodynamic model (when above the
+    floor), z and nu in the legend."""
     marks = []
     if sim is not None:
         m = simulated_density_maximum(sim)
         if m is not None and m.above_floor:
             marks.append((m, "k", "simulation"))
-    if hydro is not None:
-        m = theory_density_maximum(hydro, ztop)
+    for name, sol in hydro.items():
+        m = theory_density_maximum(sol, ztop)
         if m.above_floor:
-            marks.append((m, HYDRO_STYLE["color"], "hydro"))
+            marks.append((m, MODEL_STYLES[name]["color"], name))
     for m, color, who in marks:  # the numbers go in the legend: an annotation would collide with the curves
-        ax.plot([m.z], [m.nu], marker="*", ms=11, color=color, mfc="none" if who == "hydro" else color, mew=1.2,
+        ax.plot([m.z], [m.nu], marker="*", ms=11, color=color, mfc=color if who == "simulation" else "none", mew=1.2,
                 ls="none", zorder=6, label=rf"{who} maximum: $z$ = {m.z:.3g}, $\nu$ = {m.nu:.3g}")
 
 
@@ -167,8 +175,10 @@ def _temperature_panel(ax, sim, models, z):
     for name in ("dense", "dilute"):
         sol = models[name]
         ax.axhline(sol.T0, label=rf"{name}: uniform $T_0$ = {sol.T0:.4g}", **MODEL_STYLES[name])
-    if "hydro" in models:
-        ax.plot(z, models["hydro"].temperature(z), label=rf"hydro $T(z)$ (mean {models['hydro'].T:.4g})", **HYDRO_STYLE)
+    for name in HYDRO_MODELS:
+        if name in models:
+            ax.plot(z, models[name].temperature(z), label=rf"{name} $T(z)$ (mean {models[name].T:.4g})",
+                    **MODEL_STYLES[name])
     if sim is not None and not _missing(sim, "T") and not _missing(sim, "T_err"):
         keep = np.isfinite(np.asarray(sim["T"], float))
         pts = {k: np.asarray(sim[k], float)[keep] for k in ("z", "T", "T_err")}

@@ -28,8 +28,9 @@ import pandas as pd
 from ._profiles import LAYERING_HEIGHT, simulated_density_maximum, theory_density_maximum
 
 #: the order models are listed in; a model not named here follows, by name, wherever it appears
-MODEL_ORDER = ("dense", "dilute", "hydro")
-MODEL_TITLES = {"dense": "dense leading order", "dilute": "low-density theory", "hydro": "hydrodynamic model"}
+MODEL_ORDER = ("dense", "dilute", "hydro", "hydro-aniso")
+MODEL_TITLES = {"dense": "dense leading order", "dilute": "low-density theory", "hydro": "hydrodynamic model",
+                "hydro-aniso": "anisotropic hydrodynamic model"}
 PROFILE_FIGURES = ("fig1", "fig2", "fig3")
 #: |sim - theory| <= WITHIN_SIGMA x (the simulation's block error): "within the error bars"
 WITHIN_SIGMA = 2.0
