@@ -285,11 +285,14 @@ def _failures(failed: list[dict]) -> str:
 @click.option("--no-progress", is_flag=True,
               help="no progress bar, one line per point instead (also when not on a terminal)")
 @click.option("--dry-run", is_flag=True, help="print the expanded points and their seeds; run nothing")
-def sweep_command(spec_path, output, workers, serial, scheduler, worker_timeout, no_progress, dry_run):
+@click.option("--no-plots", is_flag=True, help="do not draw OUTPUT/plots/<axis>.png (each observable against the axis)")
+def sweep_command(spec_path, output, workers, serial, scheduler, worker_timeout, no_progress, dry_run, no_plots):
     """Run the [base] config of SPEC.toml over its [axes] (grid or zip, with replicas) into OUTPUT.
 
     Every point is validated before anything runs. Finished points are kept in OUTPUT/store and
-    reused by the next run into OUTPUT; failed points are reported and run again next time.
+    reused by the next run into OUTPUT; failed points are reported and run again next time. At the
+    end every observable is drawn against every axis with the theory into OUTPUT/plots/ (`vibrobed
+    plot OUTPUT` draws them again).
     """
     from pathlib import Path
 
@@ -317,7 +320,8 @@ def sweep_command(spec_path, output, workers, serial, scheduler, worker_timeout,
                 elif not r.ok:
                     bar.note(f"{point.name}: failed - {r.error}")
 
-            res = run_spec(spec, output, executor=executor, max_workers=workers, on_result=report, **extra)
+            res = run_spec(spec, output, executor=executor, max_workers=workers, on_result=report,
+                           plots=not no_plots, **extra)
     except OSError as err:  # e.g. an output directory that cannot be created
         raise click.ClickException(f"-o/--output {output}: {err.strerror or err}") from err
     except KeyboardInterrupt:
@@ -327,7 +331,7 @@ def sweep_command(spec_path, output, workers, serial, scheduler, worker_timeout,
     finally:
         if client is not None:
             client.close()
-    for path in res.tables:
+    for path in [*res.tables, *res.plots]:
         click.echo(str(path))
     n_ok = len(res.sweep) - len(res.failed)
     click.echo(f"{len(res.sweep)} runs: {n_ok} ok ({res.n_cached} from the store), {len(res.failed)} failed; "
@@ -415,14 +419,34 @@ def export(file: str, out: str, frames: tuple[int, ...], overwrite: bool) -> Non
 
 @main.command()
 @click.argument("file", type=click.Path(exists=True))
-@click.option("-o", "--out", required=True, type=click.Path(dir_okay=False), help="Picture file (.png, .pdf, .svg).")
+@click.option("-o", "--out", default=None, type=click.Path(),
+              help="Picture file (.png, .pdf, .svg) for a run FILE; for a sweep directory, the directory of "
+                   "its plots [FILE/plots].")
 @click.option("--closure", type=click.Choice(CLOSURE_NAMES), default="paper", show_default=True,
               help="closure of the dense theory drawn against a bed run")
-@click.option("--overwrite", is_flag=True, help="Replace an existing picture file.")
-def plot(file: str, out: str, closure: str, overwrite: bool) -> None:
-    """Draw a run FILE: profiles and time series against the theory (bed), time series (box)."""
+@click.option("--overwrite", is_flag=True, help="Replace an existing picture file (a sweep's plots are always redrawn).")
+def plot(file: str, out: str | None, closure: str, overwrite: bool) -> None:
+    """Draw a run FILE: profiles and time series against the theory (bed), time series (box).
+
+    FILE may also be the directory of `vibrobed sweep`: every observable of its results.csv against
+    every axis, with the theory, one PNG per axis (OUT/<axis>.png).
+    """
+    from pathlib import Path
+
+    if Path(file).is_dir():
+        from vibrobed.figures.sweep_plot import load, plot as draw_sweep
+
+        if closure != "paper":
+            raise click.UsageError("--closure is for a run file; a sweep's theory is that of its results.csv")
+        if not load(file).axes:  # a ValueError names a directory that is not a sweep's (one line)
+            raise click.ClickException(f"{file}: the sweep has no axes; there is nothing to draw against")
+        for path in draw_sweep(file, out):
+            click.echo(str(path))
+        return
     from vibrobed.figures.run_plot import plot as draw
 
+    if out is None:
+        raise click.UsageError("-o/--out FILE.png is needed for a run file")
     try:
         click.echo(str(draw(file, out, closure=closure, overwrite=overwrite)))
     except (OSError, ValueError) as exc:  # the messages name the file and what is missing

@@ -9,14 +9,16 @@ identity), resume, failure isolation and the executors (local pool, serial, Dask
 `run_sweep`. The table is rewritten as points finish (at most once per `write_every` seconds, and
 always at the end, also after a Ctrl-C), so it shows what the store holds; points that have not
 finished are "pending" rows. A re-run reads every finished point back from the store and writes the
-same table; failed points are run again.
+same table; failed points are run again. With `plots=True` the figures of the table
+(`vibrobed.figures.sweep_plot`: every observable against every axis, with the theory) are drawn into
+DIR/plots/ once the sweep has ended, and redrawn by every re-run.
 """
 
 from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -38,6 +40,7 @@ class SpecSweepResult:
     sweep: SweepResult  # in the order of spec.points
     tables: list[Path]  # results.csv, results.parquet
     wall_seconds: float
+    plots: list[Path] = field(default_factory=list)  # DIR/plots/<axis>.png, with plots=True
 
     @property
     def failed(self) -> list[PointResult]:
@@ -51,11 +54,12 @@ class SpecSweepResult:
 def run_spec(spec: SweepSpec, directory: str | os.PathLike, *, executor=None, max_workers: int | None = None,
              worker_timeout: float = WORKER_TIMEOUT,
              on_result: Callable[[SpecPoint, PointResult], None] | None = None,
-             write_every: float = 1.0) -> SpecSweepResult:
+             write_every: float = 1.0, plots: bool = False) -> SpecSweepResult:
     """Run the points of `spec` not yet in `directory`/store and write the results table.
 
     executor, max_workers, worker_timeout: as `run_sweep`. on_result(point, result) is called as
-    each point's outcome becomes known (the stored ones first)."""
+    each point's outcome becomes known (the stored ones first). plots: draw DIR/plots/<axis>.png
+    from the table at the end (not after an interrupt)."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)  # an unusable directory fails here, before any point runs
     t0 = time.perf_counter()
@@ -87,4 +91,10 @@ def run_spec(spec: SweepSpec, directory: str | os.PathLike, *, executor=None, ma
     for i, r in enumerate(res):
         table.update(i, r)
     tables = write(force=True)
-    return SpecSweepResult(spec, res, tables, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0  # of the runs and the table (the plots are not the sweep's time)
+    drawn = []
+    if plots:
+        from vibrobed.figures.sweep_plot import plot
+
+        drawn = plot(directory)
+    return SpecSweepResult(spec, res, tables, wall, drawn)
