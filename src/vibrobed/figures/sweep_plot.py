@@ -183,9 +183,9 @@ def theory_curve(config: dict, axis: str, grid) -> dict[str, np.ndarray]:
     return {k: np.array([r.get(k, math.nan) for r in rows], dtype=float) for k in keys}
 
 
-def _grid(values, log: bool, integer: bool) -> np.ndarray:
+def _grid(values, log: bool, integer: bool, n: int) -> np.ndarray:
     lo, hi = float(np.min(values)), float(np.max(values))
-    grid = np.geomspace(lo, hi, CURVE_POINTS) if log else np.linspace(lo, hi, CURVE_POINTS)
+    grid = np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
     if integer:
         grid = np.unique(np.round(grid).astype(int))
     grid = np.union1d(grid, np.asarray(values, dtype=grid.dtype))  # the curve passes through the points exactly
@@ -215,13 +215,14 @@ def _footnote(st: SweepTable) -> str:
 
 
 # ------------------------------------------------------------------------------------------ figure
-def make_axis(st: SweepTable, axis: str):
-    """The figure of one axis: a panel per observable (see the module docstring)."""
+def make_axis(st: SweepTable, axis: str, *, curve_points: int = CURVE_POINTS):
+    """The figure of one axis: a panel per observable (see the module docstring); a smooth theory
+    curve has `curve_points` abscissae spread over the axis range besides the points themselves."""
     with plt.rc_context(STYLE):
-        return _figure(st, axis)
+        return _figure(st, axis, curve_points)
 
 
-def _figure(st: SweepTable, axis: str):
+def _figure(st: SweepTable, axis: str, curve_points: int):
     labels = st.labels
     obs = list(labels)
     if axis not in st.axes:
@@ -253,7 +254,7 @@ def _figure(st: SweepTable, axis: str):
         if curve_axis and st.models:
             config = next((st.configs[k] for k in rows["key"].dropna() if st.configs.get(k)), None)
             if config is not None:
-                grid = _grid(rows[axis].to_numpy(dtype=float), log, integer)
+                grid = _grid(rows[axis].to_numpy(dtype=float), log, integer, curve_points)
                 curve = (grid, theory_curve(config, axis, grid))
         for key, ax in panels.items():
             _simulation(ax, ok, axis, key, label, colour, categories)
@@ -336,6 +337,9 @@ def _legend(fig, ax, st: SweepTable, series) -> None:
     from matplotlib.lines import Line2D
 
     handles, labels = ax.get_legend_handles_labels()
+    if len(st.table) and st.table["replica"].max() > 0:
+        handles.append(Line2D([], [], ls="none", marker="o", ms=3.2, mfc="white", color="0.3"))
+        labels.append("each replica (block error)")
     for model in st.models:
         style = THEORY_STYLE.get(model, {})
         handles.append(Line2D([], [], color="0.3", lw=style.get("lw", 1.3), ls=style.get("ls", "-"), marker="x",
@@ -346,13 +350,13 @@ def _legend(fig, ax, st: SweepTable, series) -> None:
                    frameon=False)
 
 
-def make(directory) -> dict:
+def make(directory, *, curve_points: int = CURVE_POINTS) -> dict:
     """{axis: Figure} of a sweep directory, one figure per axis ({} for a sweep without axes)."""
     st = load(directory)
-    return {axis: make_axis(st, axis) for axis in st.axes}
+    return {axis: make_axis(st, axis, curve_points=curve_points) for axis in st.axes}
 
 
-def plot(directory, out_dir=None) -> list[Path]:
+def plot(directory, out_dir=None, *, curve_points: int = CURVE_POINTS) -> list[Path]:
     """Write `<out_dir>/<axis>.png` for every axis of the sweep in `directory` (default out_dir:
     `directory`/plots, created); returns the paths. The plots are derived from results.csv and
     redrawn each time, like the table; each is written to a temporary file and renamed."""
@@ -363,7 +367,7 @@ def plot(directory, out_dir=None) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for axis in st.axes:
-        fig = make_axis(st, axis)
+        fig = make_axis(st, axis, curve_points=curve_points)
         path = out_dir / f"{axis}.png"
         tmp = out_dir / f".{path.name}.{os.getpid()}.partial"
         try:
