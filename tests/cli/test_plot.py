@@ -12,6 +12,7 @@ import shutil
 import h5py
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 import pytest
 from click.testing import CliRunner
 from PIL import Image
@@ -392,3 +393,84 @@ def test_a_file_without_summary_is_drawn_without_window_averages(bed, tmp_path):
         assert [ln for ln in table_text(fig).splitlines() if ln.startswith("T ")][0].split()[1] == "-"
     finally:
         plt.close(fig)
+
+
+# ------------------------------------------------------------------ a sweep directory (figures.sweep_plot)
+SWEEP_SPEC = f"""
+[base.system]
+kind = "bed"
+n_disks = {N_DISKS}
+width = {WIDTH}
+[base.physics]
+e = 0.9
+tc = 1e-5
+T = 2.0
+[base.run]
+seed = 5
+equilibrate = {EQUILIBRATE}
+duration = {DURATION}
+sample_every = 1.0
+[axes]
+"drive.U0" = [0.8, 1.2]
+"""
+
+
+def test_cli_sweep_draws_its_plots_and_plot_dir_redraws_them(tmp_path):
+    """`vibrobed sweep` writes DIR/plots/<axis>.png (not with --no-plots); `vibrobed plot DIR [-o OUT]`
+    draws them from results.csv; the points in the picture are the table's."""
+    from vibrobed.figures import sweep_plot
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_SPEC)
+    runner = CliRunner()
+    bare = tmp_path / "bare"
+    res = runner.invoke(main, ["sweep", str(spec), "-o", str(bare), "--serial", "--no-progress", "--no-plots"])
+    assert res.exit_code == 0, res.output
+    assert res.stdout.splitlines() == [str(bare / "results.csv"), str(bare / "results.parquet")]
+    assert not (bare / "plots").exists()
+
+    res = runner.invoke(main, ["plot", str(bare)])
+    assert res.exit_code == 0, res.output
+    png = bare / "plots" / "drive.U0.png"
+    assert res.stdout.splitlines() == [str(png)]
+    assert Image.open(png).format == "PNG"
+    assert _one_error_line(runner.invoke(main, ["plot", str(bare), "-o", str(spec)])) == (
+        f"Error: {spec}: not a directory; the plots of a sweep go into a directory (one PNG per axis)")
+
+    out = tmp_path / "out"
+    res = runner.invoke(main, ["sweep", str(spec), "-o", str(out), "--serial", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert res.stdout.splitlines()[-1] == str(out / "plots" / "drive.U0.png")
+    drawn = (out / "plots" / "drive.U0.png").read_bytes()
+    (out / "plots" / "drive.U0.png").write_bytes(b"stale")
+    res = runner.invoke(main, ["sweep", str(spec), "-o", str(out), "--serial", "--no-progress"])  # all stored
+    assert res.exit_code == 0 and "2 ok (2 from the store)" in res.stderr
+    assert (out / "plots" / "drive.U0.png").read_bytes() == drawn  # redrawn: the same table, the same picture
+
+    fig = sweep_plot.make(out, curve_points=3)["drive.U0"]
+    try:
+        table = pd.read_csv(out / "results.csv")
+        line = [a for ax in fig.axes for a in ax.get_children() if a.get_gid() == "sim:replicas:T:"][0]
+        np.testing.assert_array_equal(line.get_ydata(), table["T"])
+    finally:
+        plt.close(fig)
+
+
+def test_cli_plot_of_a_directory_errors_are_one_line(tmp_path):
+    runner = CliRunner()
+    assert _one_error_line(runner.invoke(main, ["plot", str(tmp_path)])) == (
+        f"Error: {tmp_path}: no results.csv; `vibrobed plot DIR` draws a directory of `vibrobed sweep`")
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_SPEC.split("[axes]")[0])
+    sweep_dir = tmp_path / "one"
+    res = runner.invoke(main, ["sweep", str(spec), "-o", str(sweep_dir), "--serial", "--no-progress"])
+    assert res.exit_code == 0 and not (sweep_dir / "plots").exists()  # no axes: nothing to draw against
+    assert _one_error_line(runner.invoke(main, ["plot", str(sweep_dir)])) == (
+        f"Error: {sweep_dir}: the sweep has no axes; there is nothing to draw against")
+    res = runner.invoke(main, ["plot", str(sweep_dir), "--closure", "henderson"])
+    assert res.exit_code == 2 and "--closure is for a run file" in res.output
+
+
+def test_cli_a_run_file_needs_an_output(bed):
+    res = CliRunner().invoke(main, ["plot", str(bed)])
+    assert res.exit_code == 2 and "-o/--out FILE.png is needed for a run file" in res.output

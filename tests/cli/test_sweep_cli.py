@@ -51,7 +51,8 @@ def test_a_sweep_writes_the_tables_and_a_second_run_reuses_every_point(spec_file
     out = tmp_path / "out"
     first = sweep(spec_file, "-o", out, "--serial", "--no-progress")
     assert first.exit_code == 0, first.output
-    assert first.stdout.splitlines() == [str(out / "results.csv"), str(out / "results.parquet")]
+    assert first.stdout.splitlines() == [str(out / "results.csv"), str(out / "results.parquet"),
+                                         str(out / "plots" / "drive.U0.png")]
     lines = first.stderr.splitlines()
     assert [re.sub(r"ok \d+\.\d s$", "ok", line) for line in lines[:-1]] == [  # one line per point, in order
         "[1/4] drive.U0=0.5 replica=0: ok", "[2/4] drive.U0=0.5 replica=1: ok",

@@ -361,6 +361,8 @@ def plot(directory, out_dir=None, *, curve_points: int = CURVE_POINTS) -> list[P
     `directory`/plots, created); returns the paths. The plots are derived from results.csv and
     redrawn each time, like the table; each is written to a temporary file and renamed."""
     st = load(directory)
+    if not st.axes:
+        return []
     out_dir = Path(out_dir) if out_dir is not None else Path(directory) / PLOTS_DIR
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"{out_dir}: not a directory; the plots of a sweep go into a directory (one PNG per axis)")
