@@ -9,7 +9,8 @@ cpp) are not run.
   of the blocks above it; its statements run one by one, and a traceback names the page's line.
 - bash/sh blocks run with `bash -e -o pipefail` (the first failing command fails the block), with
   the `vibrobed` and `python` of this test's interpreter first on PATH; a console block runs its
-  `$ ` lines (the other lines, the output shown, are not compared).
+  `$ ` lines one by one, and the lines under a command, if any, are its expected stdout (compared
+  line by line, trailing spaces ignored): use it for output that is the same on every machine.
 - Expected values: a python line that ends with a comment of numbers only (`print(s.T0, s.h)  #
   5.5815 7.8764`), or an expression followed by a comment line of numbers only (`s.T0, s.h` then
   `# (5.5815008393, 7.8763741)`), is checked: the numbers the line prints (or the repr of the
@@ -30,6 +31,7 @@ The whole set is meant to take well under a minute.
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import os
@@ -318,10 +320,29 @@ class PageRun:
             wrong += [f"{block.page.name}:{ln}: a comment of values after no statement" for ln in sorted(missing)]
             return "\n".join(wrong) or None
         if block.lang == "console":
-            code = "\n".join(ln[2:] for ln in code.splitlines() if ln.startswith("$ ")) + "\n"
+            return self.console(code)
         res = self.bash(code)
         if res.returncode:
             return f"exit status {res.returncode}:\n--- stdout\n{res.stdout}--- stderr\n{res.stderr}"
+        return None
+
+    def console(self, code: str) -> str | None:
+        steps: list[tuple[str, list[str]]] = []
+        for line in code.splitlines():
+            if line.startswith("$ "):
+                steps.append((line[2:], []))
+            elif steps:
+                steps[-1][1].append(line.rstrip())
+            elif line.strip():
+                return f"console block: output {line!r} before any `$ ` command"
+        for command, expected in steps:
+            res = self.bash(command)
+            if res.returncode:
+                return f"`{command}`: exit status {res.returncode}:\n--- stdout\n{res.stdout}--- stderr\n{res.stderr}"
+            got = [ln.rstrip() for ln in res.stdout.rstrip("\n").splitlines()]
+            if expected and got != expected:
+                diff = "\n".join(difflib.unified_diff(expected, got, "page", "output", lineterm=""))
+                return f"`{command}` prints other lines than the page shows:\n{diff}"
         return None
 
     def close(self) -> None:

@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import NullFormatter, ScalarFormatter
 
 from ._common import STYLE, plt
 from .run_plot import THEORY_LABEL, THEORY_STYLE
@@ -264,6 +265,12 @@ def _figure(st: SweepTable, axis: str, curve_points: int):
         ax.set_xlabel(axis)
         if log:
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())  # "2x10^0 3x10^0 ..." would overlap
+            values = sorted(set(all_values))
+            if len(values) <= 8:  # ticks at the sweep's own values
+                ax.set_xticks(values, [f"{v:g}" for v in values])
+            else:
+                ax.xaxis.set_major_formatter(ScalarFormatter())
         if categories is not None:
             ax.set_xticks(range(len(categories)), [str(c) for c in categories])
         ax.grid(alpha=0.25, lw=0.5)
@@ -373,8 +380,8 @@ def plot(directory, out_dir=None, *, curve_points: int = CURVE_POINTS) -> list[P
         path = out_dir / f"{axis}.png"
         tmp = out_dir / f".{path.name}.{os.getpid()}.partial"
         try:
-            with plt.rc_context({**STYLE, "savefig.dpi": 90}):
-                fig.savefig(tmp, format="png")
+            with plt.rc_context({**STYLE, "savefig.dpi": 80}):  # 9 panels: 960 px wide, ~140 KB
+                fig.savefig(tmp, format="png", pil_kwargs={"optimize": True})
             os.replace(tmp, path)
         finally:
             plt.close(fig)
