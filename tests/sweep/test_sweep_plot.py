@@ -31,6 +31,19 @@ def sweep(directory, axes, mode="grid", replicas=1, base=BED):
     return pd.read_csv(directory / "results.csv")
 
 
+def panels(fig):
+    return [ax for ax in fig.axes if ax.get_visible() and ax.get_gid() != "key"]
+
+
+def footnote(fig):
+    return [t.get_text() for ax in fig.axes for t in ax.texts if t.get_gid() == "footnote"]
+
+
+def legend(fig):
+    key = [ax for ax in fig.axes if ax.get_gid() == "key"][0]
+    return [t.get_text() for t in key.get_legend().get_texts()]
+
+
 def figures(directory):
     figs = sweep_plot.make(directory, curve_points=CURVE)
     return figs
@@ -82,9 +95,8 @@ def test_one_figure_per_axis_with_a_panel_per_observable(grid):
     out, table, figs = grid
     assert list(figs) == ["drive.U0", "physics.e"]
     for axis, fig in figs.items():
-        panels = [ax for ax in fig.axes if ax.get_visible()]
-        assert [ax.get_xlabel() for ax in panels] == [axis] * len(OBS)
-        assert len(panels) == len(OBS)  # T, h, x, Cpp, D, S, epsilon, Tx, Ty: all in the table
+        assert [ax.get_xlabel() for ax in panels(fig)] == [axis] * len(OBS)
+        assert len(panels(fig)) == len(OBS)  # T, h, x, Cpp, D, S, epsilon, Tx, Ty: all in the table
 
 
 def test_replicas_and_their_means_are_the_table(grid):
@@ -106,9 +118,9 @@ def test_replicas_and_their_means_are_the_table(grid):
                 _, lo, hi = bars(fig, f"sim:mean:{key}:{label}")
                 # the spread of the replicas: std / sqrt(n) (n = 2 here)
                 np.testing.assert_allclose((hi - lo) / 2, g.std(ddof=1).to_numpy() / math.sqrt(2), rtol=1e-12)
-        legend = [t.get_text() for t in fig.legends[0].get_texts()]
-        assert [f"{other} = {v:g}" for v in table[other].unique()] == legend[:2]
-        assert "each replica (block error)" in legend and "dense theory" in legend
+        names = legend(fig)
+        assert [f"{other} = {v:g}" for v in table[other].unique()] == names[:2]
+        assert "each replica (block error)" in names and "dense theory" in names
 
 
 def test_theory_points_are_the_table_and_the_curves_the_theory_at_their_abscissae(grid):
@@ -172,7 +184,7 @@ def test_a_zip_sweep_is_one_series_along_each_axis(tmp_path):
         c = one(T, "theory:dense:T::curve")
         np.testing.assert_array_equal(c.get_xdata(), table["physics.T"])
         np.testing.assert_array_equal(c.get_ydata(), table["theory_dense_T"])
-        assert T.axes[0].get_xscale() == "linear"  # 2 .. 12: less than a decade
+        assert panels(T)[0].get_xscale() == "linear"  # 2 .. 12: less than a decade
     finally:
         for f in figs.values():
             plt.close(f)
@@ -212,7 +224,7 @@ def test_failed_points_are_left_out_and_named_in_the_footnote(tmp_path, monkeypa
         np.testing.assert_array_equal(line.get_ydata(), ok["h"])
         mean = one(fig, "sim:mean:h:")  # U0 = 1.2 has one replica left: its mean is it, without spread
         np.testing.assert_allclose(mean.get_ydata(), [ok["h"].iloc[:2].mean(), ok["h"].iloc[2]], rtol=1e-14)
-        note = [t for t in fig.texts if t.get_gid() == "footnote"][0].get_text()
+        note = footnote(fig)[0]
         assert note.startswith("Left out, 1 run(s) not ok: drive.U0 = 1.2, replica 0 (failed: RuntimeError: "
                                "the engine gave up)")
         # the theory is drawn at every point, the failed one too
@@ -231,7 +243,7 @@ def test_a_one_point_sweep_is_its_point_and_theory_without_a_curve(tmp_path):
         assert line.get_xdata().tolist() == [1.0] and line.get_ydata().tolist() == [table.loc[0, "Cpp"]]
         assert one(fig, "theory:dense:Cpp::points").get_ydata().tolist() == [table.loc[0, "theory_dense_Cpp"]]
         assert not by_gid(fig, "theory:dense:Cpp::curve")
-        assert not [t for t in fig.texts if t.get_gid() == "footnote"]
+        assert not footnote(fig)
     finally:
         for f in figs.values():
             plt.close(f)
@@ -252,3 +264,17 @@ def test_plot_writes_one_png_per_axis_and_redraws(grid, tmp_path):
     assert paths[0].read_bytes() == first  # the same table draws the same picture
     with pytest.raises(ValueError, match="no results.csv"):
         sweep_plot.load(tmp_path)
+
+
+def test_a_box_sweep_draws_the_box_observables_without_theory(tmp_path):
+    box = {"system": {"kind": "box", "n_disks": 50, "phi": 0.3},
+           "run": {"seed": 2, "equilibrate": 1.0, "duration": 4.0, "sample_every": 1.0}}
+    table = sweep(tmp_path, {"system.phi": [0.2, 0.4]}, base=box)
+    figs = figures(tmp_path)
+    try:
+        fig = figs["system.phi"]
+        assert [ax.get_ylabel() for ax in panels(fig)] == ["Z = pA/(nT)", "collision rate", "T"]
+        np.testing.assert_array_equal(one(fig, "sim:replicas:Z:").get_ydata(), table["Z"])
+        assert not [a for ax in fig.axes for a in ax.get_children() if str(a.get_gid()).startswith("theory:")]
+    finally:
+        plt.close(fig)

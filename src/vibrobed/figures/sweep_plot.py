@@ -18,9 +18,10 @@ observable would scatter it over many files. In each panel:
   (physics.T, run.duration, ...) the theory is the same at every point, drawn as a line through
   the points.
 
-Failed and unfinished points are left out and listed in the figure's footnote. Every artist has a
-gid ("sim:replicas:T:<series>", "sim:mean:T:<series>", "theory:dense:T:<series>:points",
-"theory:dense:T:<series>:curve") by which tests (and the ids of an SVG) find it.
+Failed and unfinished points are left out and listed in the figure's footnote. A row under the
+panels (an axes without frame, gid "key") holds the legend and the footnote (gid "footnote"). Every
+artist has a gid ("sim:replicas:T:<series>", "sim:mean:T:<series>", "theory:dense:T:<series>:points",
+"theory:dense:T:<series>:curve", <series> as `series_label` names it) by which tests find it.
 
     figs = make(directory)                # {axis: Figure}
     plot(directory, out_dir)              # out_dir/<axis>.png for every axis
@@ -240,10 +241,16 @@ def _figure(st: SweepTable, axis: str, curve_points: int):
 
     ncol = min(3, max(1, len(obs)))
     nrow = max(1, math.ceil(len(obs) / ncol))
-    fig, axs = plt.subplots(nrow, ncol, figsize=(4.0 * ncol, 3.0 * nrow + 0.6), squeeze=False,
-                            constrained_layout=True)
-    panels = {k: axs.flat[i] for i, k in enumerate(obs)}
-    for ax in list(axs.flat)[len(obs):]:
+    note = _footnote(st)
+    # a row under the panels for the legend and the footnote (the layout keeps them apart)
+    key_height = 0.45 + 0.13 * (note.count("\n") + 1 if note else 0)
+    fig = plt.figure(figsize=(4.0 * ncol, 3.0 * nrow + key_height + 0.3), constrained_layout=True)
+    gs = fig.add_gridspec(nrow + 1, ncol, height_ratios=[3.0] * nrow + [key_height])
+    axs = [fig.add_subplot(gs[r, c]) for r in range(nrow) for c in range(ncol)]
+    key_ax = fig.add_subplot(gs[nrow, :], gid="key")
+    key_ax.axis("off")
+    panels = {k: axs[i] for i, k in enumerate(obs)}
+    for ax in axs[len(obs):]:
         ax.set_visible(False)
     series = _series(st, axis)
     colours = {i: f"C{i % 10}" for i in range(len(series))}
@@ -275,7 +282,7 @@ def _figure(st: SweepTable, axis: str, curve_points: int):
             ax.set_xticks(range(len(categories)), [str(c) for c in categories])
         ax.grid(alpha=0.25, lw=0.5)
     if panels:
-        _legend(fig, panels[obs[0]], st, series)
+        _legend(key_ax, panels[obs[0]], st)
     replicas = int(st.table["replica"].max()) + 1 if len(st.table) else 1
     title = f"{st.directory}: observables against {axis}"
     if tied:
@@ -284,9 +291,9 @@ def _figure(st: SweepTable, axis: str, curve_points: int):
         title += (f" ({replicas} replicas: open markers each with its block error, filled markers their mean "
                   "+- std/sqrt(n))")
     fig.suptitle(title, fontsize=9)
-    note = _footnote(st)
     if note:
-        fig.text(0.01, -0.005, note, ha="left", va="top", fontsize=7, color="0.3", gid="footnote")
+        key_ax.text(0.0, 0.0, note, transform=key_ax.transAxes, ha="left", va="bottom", fontsize=7, color="0.3",
+                 gid="footnote")
     return fig
 
 
@@ -340,7 +347,8 @@ def _theory(ax, st: SweepTable, rows: pd.DataFrame, axis: str, key: str, label: 
                     gid=f"{gid}:curve", zorder=2)
 
 
-def _legend(fig, ax, st: SweepTable, series) -> None:
+def _legend(key_ax, ax, st: SweepTable) -> None:
+    """The legend of the series of panel `ax` and of the theories, at the top of the key row."""
     from matplotlib.lines import Line2D
 
     handles, labels = ax.get_legend_handles_labels()
@@ -353,8 +361,8 @@ def _legend(fig, ax, st: SweepTable, series) -> None:
                               ms=4))
         labels.append(THEORY_LABEL.get(model, f"{model} theory"))
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncol=min(4, len(handles)), fontsize=7.5,
-                   frameon=False)
+        key_ax.legend(handles, labels, loc="upper center", ncol=min(6, len(handles)), fontsize=7.5, frameon=False,
+                      borderaxespad=0.0)
 
 
 def make(directory, *, curve_points: int = CURVE_POINTS) -> dict:
