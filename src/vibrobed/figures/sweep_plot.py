@@ -76,10 +76,6 @@ class SweepTable:
     configs: dict  # key -> resolved config of the point's record
 
     @property
-    def ok(self) -> pd.DataFrame:
-        return self.table[self.table["status"] == "ok"]
-
-    @property
     def not_ok(self) -> pd.DataFrame:
         return self.table[self.table["status"] != "ok"]
 
@@ -293,7 +289,7 @@ def _figure(st: SweepTable, axis: str, curve_points: int):
     fig.suptitle(title, fontsize=9)
     if note:
         key_ax.text(0.0, 0.0, note, transform=key_ax.transAxes, ha="left", va="bottom", fontsize=7, color="0.3",
-                 gid="footnote")
+                    gid="footnote")
     return fig
 
 
