@@ -133,7 +133,7 @@ def test_theory_points_are_the_table_and_the_curves_the_theory_at_their_abscissa
             pts = rows.drop_duplicates(axis)
             section, field = other.split(".")
             cfg = {**config, section: {**config[section], field: value}}
-            for model in ("dense", "dilute", "hydro"):
+            for model in ("dense", "dilute", "hydro", "hydro-aniso"):
                 for key in ("T", "h", "Cpp", "x", "D", "S", "epsilon"):
                     p = one(fig, f"theory:{model}:{key}:{label}:points")
                     np.testing.assert_array_equal(p.get_xdata(), pts[axis].to_numpy())
@@ -142,8 +142,8 @@ def test_theory_points_are_the_table_and_the_curves_the_theory_at_their_abscissa
                     xs, ys = np.asarray(c.get_xdata()), np.asarray(c.get_ydata())
                     assert xs[0] == pts[axis].min() and xs[-1] == pts[axis].max() and len(xs) > len(pts)
                     assert set(pts[axis]) <= set(xs)  # the curve goes through the points' abscissae
-                    if model == "hydro" and key != "T":
-                        continue  # one hydro key suffices (each solve takes 0.2 s)
+                    if model.startswith("hydro") and key != "T":
+                        continue  # one key of the hydrodynamic models suffices (each solve takes 0.1-0.2 s)
                     expected = [theory_at(cfg, axis, v, model, key) for v in xs]
                     np.testing.assert_allclose(ys, expected, rtol=1e-9, equal_nan=True)
                     at_points = {v: y for v, y in zip(xs, ys)}

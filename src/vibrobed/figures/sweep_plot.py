@@ -64,6 +64,14 @@ PLOTS_DIR = "plots"
 CURVE_POINTS = 21
 REPLICA_STYLE = dict(fmt="o", ms=3.2, mfc="white", mew=0.9, capsize=1.5, elinewidth=0.7, alpha=0.75, zorder=4)
 MEAN_STYLE = dict(fmt="o", ms=5.0, mew=0.9, capsize=2.5, elinewidth=1.2, zorder=6)
+#: line styles of the models the run figure has none for (the colour is the series')
+EXTRA_THEORY_STYLE = {"hydro-aniso": dict(ls="-.", lw=1.4)}
+
+
+def theory_style(model: str) -> dict:
+    """Line style (ls, lw) of a model: that of the run figure (`run_plot`), else dash-dotted."""
+    style = THEORY_STYLE.get(model) or EXTRA_THEORY_STYLE.get(model) or dict(ls="-.", lw=1.3)
+    return {"ls": style.get("ls", "-"), "lw": style.get("lw", 1.3)}
 
 
 @dataclass(frozen=True)
@@ -325,8 +333,7 @@ def _theory(ax, st: SweepTable, rows: pd.DataFrame, axis: str, key: str, label: 
         col = f"theory_{model}_{key}"
         if col not in rows.columns:
             continue
-        style = dict(THEORY_STYLE.get(model, {}))
-        style.pop("color", None)
+        style = theory_style(model)
         pts = rows.drop_duplicates(subset=[axis])  # replicas share their point's theory
         x = _abscissa(pts[axis].tolist(), categories)
         y = pts[col].to_numpy(dtype=float)
@@ -352,7 +359,7 @@ def _legend(key_ax, ax, st: SweepTable) -> None:
         handles.append(Line2D([], [], ls="none", marker="o", ms=3.2, mfc="white", color="0.3"))
         labels.append("each replica (block error)")
     for model in st.models:
-        style = THEORY_STYLE.get(model, {})
+        style = theory_style(model)
         handles.append(Line2D([], [], color="0.3", lw=style.get("lw", 1.3), ls=style.get("ls", "-"), marker="x",
                               ms=4))
         labels.append(THEORY_LABEL.get(model, f"{model} theory"))
@@ -384,7 +391,7 @@ def plot(directory, out_dir=None, *, curve_points: int = CURVE_POINTS) -> list[P
         path = out_dir / f"{axis}.png"
         tmp = out_dir / f".{path.name}.{os.getpid()}.partial"
         try:
-            with plt.rc_context({**STYLE, "savefig.dpi": 80}):  # 9 panels: 960 px wide, ~140 KB
+            with plt.rc_context({**STYLE, "savefig.dpi": 75}):  # 9 panels: 900 px wide, ~140 KB
                 fig.savefig(tmp, format="png", pil_kwargs={"optimize": True})
             os.replace(tmp, path)
         finally:
