@@ -227,8 +227,8 @@ def test_theory_only_report_has_no_simulation_tables(tmp_path):
 def test_failed_bed_is_listed_with_its_error(tmp_path, monkeypatch):
     real = points.plan_points
 
-    def broken(plan, table=None):
-        pts = real(plan, table)
+    def broken(plan, *args, **kwargs):
+        pts = real(plan, *args, **kwargs)
         for p in pts:
             if p.name == "fig2":
                 p.config["physics"]["e"] = 1.5
