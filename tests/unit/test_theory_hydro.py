@@ -273,3 +273,26 @@ def test_scan_solves_each_state_and_coerces_infeasible_ones():
     assert df["T"].isna()[0] and (df["model"] == "hydro").all()
     with pytest.raises(InfeasibleBedError):
         scan(3.2, 1.0, 0.95, U0=U0, model="hydro", errors="raise")
+
+
+def test_navier_stokes_top_slope_and_where_it_makes_the_bed_unbounded():
+    """T' -> g mu*/(kappa* - mu*) at the thinning top (dilute coefficients); at 1 or more the
+    centre of mass and the mean temperature diverge, which is an error, not a number."""
+    from vibrobed.theory.hydro import HydroError, top_slope
+    from vibrobed.theory.transport import Coefficients
+
+    kappa, mu, _ = Coefficients(0.905504).reduced(0.0, 1.0, 0.0, dense=False)
+    assert top_slope(0.905504) == pytest.approx(mu / (kappa - mu)) == pytest.approx(0.1767, abs=1e-4)
+    assert top_slope(0.999) < top_slope(0.9) < top_slope(0.7)  # stronger dissipation, steeper top
+    sol = solve(3, 1, 0.905504, 6, model="hydro")  # Fig. 1: the profile's own slope at the top
+    z, T = sol.z_samples, sol.T_samples
+    assert (T[-1] - T[-50]) / (z[-1] - z[-50]) == pytest.approx(top_slope(0.905504), rel=0.05)
+    e_bad = 0.6323  # epsilon = 1 at N sigma = 3, U0 = 6: slope 1.49 g
+    for model in ("hydro", "hydro-aniso"):
+        with pytest.raises(HydroError, match="top 'knudsen'"):
+            solve(3, 1, e_bad, 6, model=model)
+        kn = solve(3, 1, e_bad, 6, model=model, top="knudsen")  # the Knudsen top stays bounded
+        assert 0 < kn.T < kn.T_floor
+    warned = solve(3, 1, 0.721, 6, model="hydro")  # slope 0.84 g: a warning, the answer depends on the top
+    assert any("top 'knudsen'" in w for w in warned.warnings)
+    assert not any("knudsen" in w for w in solve(3, 1, 0.905504, 6, model="hydro").warnings)

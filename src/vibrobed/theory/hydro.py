@@ -65,6 +65,31 @@ class HydroError(_infeasible_base()):
         super().__init__(message, math.nan, math.nan)
 
 
+def top_slope(e: float) -> float:
+    """dT/dz / g where the Navier-Stokes top thins out (dilute coefficients, q -> 0 there):
+    mu*/(kappa* - mu*), inf if mu* >= kappa*.  At 1 or more the temperature grows at least as fast
+    as the scale height, so int z n dz and int T n dz diverge: the Navier-Stokes top has no bounded
+    bed (docs/theory.md, "The rarefied top")."""
+    kappa, mu, _ = Coefficients(e).reduced(0.0, 1.0, 0.0, dense=False)
+    return mu / (kappa - mu) if kappa > mu else math.inf
+
+
+def check_top(e: float, top: str, drag: bool, model: str) -> str | None:
+    """HydroError if the Navier-Stokes top is unbounded at this e; a warning if it dominates."""
+    if top != "navier-stokes" or drag or e >= 1.0:
+        return None
+    r = top_slope(e)
+    if r >= 1.0:
+        raise HydroError(f"model '{model}' with top 'navier-stokes': at e = {e:.6g} the top's temperature rises as"
+                         f" {r:.3g} g z (mu* >= kappa* - mu*), so the bed's centre of mass and mean temperature"
+                         " diverge; no steady fluid solution. Use top 'knudsen' (conduction stops where the mean"
+                         " free path reaches the scale height)")
+    if r > 0.5:
+        return (f"the Navier-Stokes top heats steeply (dT/dz -> {r:.2f} g above the bed): T and h depend on the"
+                " top's treatment; compare top 'knudsen'")
+    return None
+
+
 def _invert_f(c, target: float, nu_lim: float) -> float:
     """nu with nu Z(nu) = target (monotone below nu_lim); nan if target is beyond the closure."""
     if c.ideal_gas_eos:
@@ -325,6 +350,7 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
         raise P.TheoryInputError("floor 'kinetic' for the asymmetric sawtooth is its exact input S = N g U0:"
                                  " use source 'auto' or 'rising-floor' (or floor 'leading' for the paper's S0)")
 
+    top_warning = check_top(e, top, mu is not None, "hydro")
     pb = _Problem(N, g, e, sigma, closure, transport == "enskog", drive=drive, floor=floor, mu=mu)
     try:
         lead = solve(N, g, e_given, U0, sigma=sigma, drive=drive, closure=closure, source=source, mu=mu)
@@ -409,6 +435,8 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
         warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
     if nu0 > 0.70:
         warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
+    if top_warning:
+        warns.append(top_warning)
     return HydroSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=drive, closure=closure, source=src, top=top,
         T=float(T_mean), T_floor=Tf, T_min=float(T_all[i_min]), z_T_min=float(Y_all[3, i_min]), nu0=nu0,

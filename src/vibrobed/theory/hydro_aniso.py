@@ -57,7 +57,7 @@ import numpy as np
 
 from . import params as P
 from .floor_input import kinetic_factor
-from .hydro import FLOORS, M_TOP, SQRT2, TOPS, HydroError, HydroSolution
+from .hydro import FLOORS, M_TOP, SQRT2, TOPS, HydroError, HydroSolution, check_top
 from .rest import rest_height
 from .transport import Coefficients, sonine_a2
 
@@ -381,6 +381,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         raise P.TheoryInputError(f"floor_input must be None or a callable (Ty, n0, chi0) -> S, got {floor_input!r}")
 
     flux = P.choice("flux", flux, FLUXES)
+    top_warning = check_top(e, top, False, "hydro-aniso")
     pb = _AnisoProblem(N, g, e, sigma, closure, transport == "enskog", flux)
     try:
         lead = solve(N, g, e, U0, sigma=sigma, drive=drive, closure=closure, source=source)
@@ -449,6 +450,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
         parts_x.append(x2[1:])
         parts_y.append(iso.sol(x2)[:, 1:])
     meta = dict(U0=U0, U2=U2, drive=drive, closure=closure, source=floor_name, floor=floor, top=top, flux=flux,
+                top_warning=top_warning,
                 T0_leading=math.nan if lead is None else lead.T0)
     return _solution(pb, np.concatenate(parts_x), np.concatenate(parts_y, axis=1), x_end, floor_input, meta)
 
@@ -488,12 +490,14 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
     eps = U0**2 / T_mean
     warns = []
     if eps > 0.5:
-        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order, leading-order floor input)")
+        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
     if nu0 > 0.70:
         warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
     r_max = float(np.max(np.abs((Ty - Tx) / (Tx + Ty))))
     if r_max > 0.4:
         warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
+    if meta.get("top_warning"):
+        warns.append(meta["top_warning"])
     return HydroAnisoSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
         source=meta["source"], floor=meta["floor"], top=meta["top"], flux=meta["flux"], T=float(T_mean), T_floor=float(T[0]),
