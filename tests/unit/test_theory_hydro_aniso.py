@@ -330,3 +330,9 @@ def test_errors_name_the_parameter():
         solve(**FIG1, model="hydro-aniso", rtol=0.0)
     with pytest.raises(InfeasibleBedError, match="too cold"):
         solve(3.2, 1.0, 0.95, 0.1, model="hydro-aniso")
+
+
+def test_a_bed_the_collocation_cannot_solve_is_a_clear_error_not_an_overflow():
+    # the coldest central-set bed of the full plan (U0 = 0.19, nu0 ~ 0.6): Newton's trial steps overflow
+    with pytest.raises(InfeasibleBedError, match="no steady profile found"):
+        solve(3.2, 1.0, 0.95, 0.1903588244, model="hydro-aniso")

@@ -406,7 +406,10 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
 
     def collocate(x, y, stage):
         with np.errstate(all="ignore"):  # Newton's trial steps may leave the physical range; judged below
-            out = solve_bvp(pb.rhs, bc, x, y, tol=rtol, bc_tol=rtol, max_nodes=50000)
+            try:
+                out = solve_bvp(pb.rhs, bc, x, y, tol=rtol, bc_tol=rtol, max_nodes=50000)
+            except ArithmeticError as err:  # a trial step overflowed (e.g. exp of a runaway ln T): no profile
+                out = type("Failed", (), {"success": False, "message": f"{type(err).__name__} in a Newton step"})()
         if not out.success:
             raise HydroError(f"model 'hydro-aniso': no steady profile found for N = {N:g}, g = {g:g}, e = {e:g},"
                              f" U0 = {U0:g} ({stage}: {out.message}); the bed may be too cold/heavy for closure"
