@@ -166,6 +166,29 @@ def test_paragraphs_are_made_from_the_numbers(smoke):
     assert "The anisotropic hydrodynamic model is not in this figure: mu (viscous drag)" in text  # Fig. 3, said
 
 
+def test_eps_scan_table_equals_the_csvs(smoke):
+    out, _ = smoke
+    cols, body = md_tables((out / "report.md").read_text())["comparison eps-scan"]
+    rows = pd.read_csv(out / "comparison.csv")
+    d = rows[rows["figure"] == "eps-scan"].reset_index(drop=True)
+    sim = pd.read_csv(out / "eps_scan_sim.csv")
+    assert len(body) == len(d) == 2 * len(sim) > 0
+    models = [c for c in cols[3:] if not c.endswith(" dev")]
+    assert models[:2] == ["dense", "dilute"] and "hydro" in models
+    for cells, (_, r) in zip(body, d.iterrows()):
+        row = dict(zip(cols, cells))
+        p = sim[sim["eps"] == r["eps"]].iloc[0]
+        q = r["quantity"]
+        assert r["sim"] == p[q] and r["sim_err"] == p[f"{q}_err"]  # comparison.csv carries the CSV's numbers
+        check_err_cell(row["simulation"], p[q], p[f"{q}_err"])
+        for m in models:
+            if pd.isna(p[f"{q}_{m}"]):  # no steady solution for that bed (eps = 1 for the hydro models)
+                assert row[m] == "—" or row[m] == ""
+                continue
+            assert close_to_printed(row[m], p[f"{q}_{m}"])
+            check_dev_cell(row[f"{m} dev"], p[q] / p[f"{q}_{m}"] - 1.0, r[f"{m}_nsigma"])
+
+
 # ------------------------------------------------------------------------------ self-contained HTML
 def test_html_is_self_contained_and_carries_the_same_tables(smoke):
     out, _ = smoke

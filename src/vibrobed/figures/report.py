@@ -203,6 +203,16 @@ def fig5_rows(points: pd.DataFrame) -> list[dict]:
     return rows
 
 
+def eps_rows(points: pd.DataFrame) -> list[dict]:
+    """T and h of the eps-series beds against each model's prediction in eps_scan_sim.csv (T_<model>, h_<model>)."""
+    models = _models(c[2:] for c in points.columns if c.startswith("T_") and f"h_{c[2:]}" in points.columns)
+    rows = []
+    for _, p in points.iterrows():
+        for q in ("T", "h"):
+            rows.append(_row("eps-scan", q, p[q], p[f"{q}_err"], {m: p[f"{q}_{m}"] for m in models}, eps=p["eps"]))
+    return rows
+
+
 def comparison_rows(ctx) -> pd.DataFrame:
     """Every comparison of the report, as written to comparison.csv."""
     rows = []
@@ -211,8 +221,11 @@ def comparison_rows(ctx) -> pd.DataFrame:
             rows += profile_rows(ctx, name)
     if isinstance(ctx.sim.get("fig5"), pd.DataFrame):
         rows += fig5_rows(ctx.sim["fig5"])
+    if isinstance(ctx.sim.get("eps-scan"), pd.DataFrame):
+        rows += eps_rows(ctx.sim["eps-scan"])
     df = pd.DataFrame(rows)
-    lead = [c for c in ("figure", "quantity", "set", "drive", "U0", "x", "x_err", "z_from", "z_to", "sim", "sim_err")
+    lead = [c for c in ("figure", "quantity", "eps", "set", "drive", "U0", "x", "x_err", "z_from", "z_to", "sim",
+                        "sim_err")
             if c in df.columns]
     return df[lead + [c for c in df.columns if c not in lead]]
 
@@ -257,6 +270,19 @@ def fig5_table(df: pd.DataFrame) -> Table:
             cells += [fmt(r[m]), fmt_dev(r[f"{m}_dev"], r[f"{m}_nsigma"])]
         rows.append(tuple(cells))
     return Table(tuple(cols), tuple(rows), tag="comparison fig5")
+
+
+def eps_table(df: pd.DataFrame) -> Table:
+    d = df[df["figure"] == "eps-scan"]
+    models = _present(d)
+    cols = ["eps", "quantity", "simulation"] + [c for m in models for c in (m, f"{m} dev")]
+    rows = []
+    for _, r in d.iterrows():
+        cells = [fmt(r["eps"]), QUANTITIES.get(r["quantity"], r["quantity"]), fmt_err(r["sim"], r["sim_err"])]
+        for m in models:
+            cells += [fmt(r[m]), fmt_dev(r[f"{m}_dev"], r[f"{m}_nsigma"])]
+        rows.append(tuple(cells))
+    return Table(tuple(cols), tuple(rows), tag="comparison eps-scan")
 
 
 def _kv_table(pairs, tag: str) -> Table:
@@ -541,8 +567,13 @@ def build_report(ctx, df: pd.DataFrame) -> Report:
         elif name == "fig5":
             sections.append(_fig5_section(ctx, df))
         else:  # a figure added later: shown, its data are in its own CSV
-            csv = ctx.outdir / f"{name}_sim.csv"
+            csv = ctx.outdir / f"{name.replace('-', '_')}_sim.csv"
             blocks = [_figure_image(ctx, name)]
+            if name == "eps-scan" and (df["figure"] == "eps-scan").any():
+                blocks.append(eps_table(df))
+                blocks.append(Paragraph("The eps series: Fig. 1's bed (N sigma = 3, g = 1, U0 = 6) with e from eps; "
+                                        "dev = sim/theory - 1, * within 2 block errors; an empty model cell: no steady "
+                                        "solution of that model for the bed."))
             if csv.is_file():
                 blocks.append(Paragraph(f"Its simulation points are in {csv.name}."))
             sections.append(Section(name, tuple(blocks)))
