@@ -174,7 +174,9 @@ def test_eps_scan_table_equals_the_csvs(smoke):
     sim = pd.read_csv(out / "eps_scan_sim.csv")
     assert len(body) == len(d) == 2 * len(sim) > 0
     models = [c for c in cols[3:] if not c.endswith(" dev")]
-    assert models[:2] == ["dense", "dilute"] and "hydro" in models
+    from vibrobed.theory import MODELS
+
+    assert models[:2] == ["dense", "dilute"] and "hydro" in models and set(models) <= set(MODELS)  # not T_err
     for cells, (_, r) in zip(body, d.iterrows()):
         row = dict(zip(cols, cells))
         p = sim[sim["eps"] == r["eps"]].iloc[0]

@@ -205,7 +205,10 @@ def fig5_rows(points: pd.DataFrame) -> list[dict]:
 
 def eps_rows(points: pd.DataFrame) -> list[dict]:
     """T and h of the eps-series beds against each model's prediction in eps_scan_sim.csv (T_<model>, h_<model>)."""
-    models = _models(c[2:] for c in points.columns if c.startswith("T_") and f"h_{c[2:]}" in points.columns)
+    from vibrobed.theory import MODELS
+
+    models = _models(c[2:] for c in points.columns
+                     if c.startswith("T_") and c[2:] in MODELS and f"h_{c[2:]}" in points.columns)
     rows = []
     for _, p in points.iterrows():
         for q in ("T", "h"):
