@@ -84,6 +84,15 @@ def test_off_scale_points_are_named_and_bad_models_rejected():
         make("eps-scan", models=("dense", "no-such-model"))
 
 
+def test_a_model_without_a_steady_solution_is_said_not_called_off_scale():
+    p = eps_parameters(1.0)  # the hydrodynamic models' Navier-Stokes top diverges there
+    sim = pd.DataFrame([{"eps": 1.0, **p, "T": 15.9, "T_err": 0.1, "h": 21.2, "h_err": 0.15}])
+    fig = make("eps-scan", sim=sim, models=("dense", "hydro"))
+    assert fig._vibrobed_off_scale == []
+    assert any("No steady solution (not drawn): hydro at eps = 1." in t.get_text() for t in fig.texts)
+    plt.close(fig)
+
+
 def test_cli_draws_eps_scan(tmp_path):
     r = CliRunner().invoke(main, ["figure", "eps-scan", "-o", str(tmp_path / "e.png")])
     assert r.exit_code == 0, r.output

@@ -77,7 +77,7 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
     when present (the CSV's numbers) and computed otherwise."""
     models = _models(models)
     fig, axes = new_figure(7.6, 3.4, ncols=2)
-    off_scale, shown = [], [1.0]
+    off_scale, unsolved, shown = [], [], [1.0]
     if sim is None:
         eps = np.geomspace(*eps_range, n)
         th = _series(eps, models, closure, drive)
@@ -112,7 +112,10 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
                 inside = (ratio >= YLIM[0]) & (ratio <= YLIM[1])
                 shown += list((ratio + rerr)[inside]) + list((ratio - rerr)[inside])
                 for k in np.nonzero(~inside)[0]:
-                    off_scale.append(f"{m} {q}_sim/{q}_theory = {ratio[k]:.3g} at eps = {eps[k]:g}")
+                    if np.isfinite(ratio[k]):
+                        off_scale.append(f"{m} {q}_sim/{q}_theory = {ratio[k]:.3g} at eps = {eps[k]:g}")
+                    elif q == "T":  # said once per model and bed
+                        unsolved.append(f"{m} at eps = {eps[k]:g}")
                 # off-scale points are named in the caption, not drawn (nor a line to them)
                 ax.errorbar(eps, np.where(inside, ratio, np.nan), yerr=np.where(inside, rerr, np.nan), fmt=style.get("marker", "o"), ls=style.get("ls", "-"), lw=0.8,
                             color=style.get("color"), ms=4, mfc="white", mew=1.0, capsize=2, elinewidth=0.9,
@@ -133,6 +136,8 @@ def make(*, sim=None, models=None, closure: str = "paper", drive: str = "symmetr
     axes[0].legend(loc="lower left", frameon=False, fontsize=7.5)
     if off_scale:
         text += "\nOff the axes: " + "; ".join(off_scale) + "."
+    if unsolved:
+        text += "\nNo steady solution (not drawn): " + "; ".join(unsolved) + "."
     if note:
         text += "\n" + note
     footnote(fig, "\n".join(textwrap.fill(t, 150) for t in text.split("\n")))
