@@ -25,10 +25,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from vibrobed.theory import MODELS
+
 from ._profiles import LAYERING_HEIGHT, simulated_density_maximum, theory_density_maximum
 
 #: the order models are listed in; a model not named here follows, by name, wherever it appears
-MODEL_ORDER = ("dense", "dilute", "hydro", "hydro-aniso")
+MODEL_ORDER = MODELS  # the theory's models, in its order
 MODEL_TITLES = {"dense": "dense leading order", "dilute": "low-density theory", "hydro": "hydrodynamic model",
                 "hydro-aniso": "anisotropic hydrodynamic model"}
 PROFILE_FIGURES = ("fig1", "fig2", "fig3")
@@ -205,8 +207,6 @@ def fig5_rows(points: pd.DataFrame) -> list[dict]:
 
 def eps_rows(points: pd.DataFrame) -> list[dict]:
     """T and h of the eps-series beds against each model's prediction in eps_scan_sim.csv (T_<model>, h_<model>)."""
-    from vibrobed.theory import MODELS
-
     models = _models(c[2:] for c in points.columns
                      if c.startswith("T_") and c[2:] in MODELS and f"h_{c[2:]}" in points.columns)
     rows = []

@@ -90,6 +90,18 @@ def check_top(e: float, top: str, drag: bool, model: str) -> str | None:
     return None
 
 
+def validity_warnings(eps: float, nu0: float, top_warning: str | None) -> list[str]:
+    """The warnings both hydrodynamic models give: eps not small, nu0 beyond the fluid, a steep top."""
+    warns = []
+    if eps > 0.5:
+        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
+    if nu0 > 0.70:
+        warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
+    if top_warning:
+        warns.append(top_warning)
+    return warns
+
+
 def _invert_f(c, target: float, nu_lim: float) -> float:
     """nu with nu Z(nu) = target (monotone below nu_lim); nan if target is beyond the closure."""
     if c.ideal_gas_eos:
@@ -430,13 +442,7 @@ def solve_hydro(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth", clos
     i_min = int(np.argmin(T_all))
     h0 = float(rest_height(N, sigma))
     eps = U0**2 / T_mean
-    warns = []
-    if eps > 0.5:
-        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
-    if nu0 > 0.70:
-        warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
-    if top_warning:
-        warns.append(top_warning)
+    warns = validity_warnings(eps, nu0, top_warning)
     return HydroSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=drive, closure=closure, source=src, top=top,
         T=float(T_mean), T_floor=Tf, T_min=float(T_all[i_min]), z_T_min=float(Y_all[3, i_min]), nu0=nu0,

@@ -57,7 +57,7 @@ import numpy as np
 
 from . import params as P
 from .floor_input import kinetic_factor
-from .hydro import FLOORS, M_TOP, SQRT2, TOPS, HydroError, HydroSolution, check_top
+from .hydro import FLOORS, M_TOP, SQRT2, TOPS, HydroError, HydroSolution, check_top, validity_warnings
 from .rest import rest_height
 from .transport import Coefficients, sonine_a2
 
@@ -491,11 +491,7 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
     h0 = float(rest_height(N, sigma))
     U0, U2 = meta["U0"], meta["U2"]
     eps = U0**2 / T_mean
-    warns = []
-    if eps > 0.5:
-        warns.append(f"epsilon = U0^2/T = {eps:.3g} is not small (Navier-Stokes order)")
-    if nu0 > 0.70:
-        warns.append(f"nu0 = {nu0:.3g} is above the hard-disk fluid range (nu < 0.70)")
+    warns = validity_warnings(eps, nu0, None)
     r_max = float(np.max(np.abs((Ty - Tx) / (Tx + Ty))))
     if r_max > 0.4:
         warns.append(f"anisotropy (Ty - Tx)/(Tx + Ty) reaches {r_max:.3g}: beyond the Grad-order closure")
