@@ -125,7 +125,7 @@ def _bulk(s):
 def test_equations_hold_on_the_returned_profile(state):
     s = state
     b = _bulk(s)
-    pb = _AnisoProblem(s.N, s.g, s.e, s.sigma, s.closure, True, s.flux)
+    pb = _AnisoProblem(s.N, s.g, s.e, s.sigma, s.closure, True, s.flux_law)
     z, nu, Tx, Ty, qx = b["z"], b["nu"], b["Tx"], b["Ty"], b["qx"]
     qy = b["q"] - qx
     n = nu / pb.area
@@ -141,7 +141,7 @@ def test_equations_hold_on_the_returned_profile(state):
     assert np.max(np.abs((d(Pzz) + n * s.g)[inner] / (n * s.g)[inner])) < 1e-4
     assert np.allclose(Pzz, s.g * b["m"], rtol=1e-5)  # Pzz is the weight of the column above (to rtol)
     w = Ty / T
-    if s.flux == "moment":  # q by the Navier-Stokes law with the vertical streaming factor; the traceless part
+    if s.flux_law == "moment":  # q by the Navier-Stokes law with the vertical streaming factor; the traceless part
         nu_m = 1.5 * math.sqrt(math.pi) / 4 * st.g0 * (1 + s.e) * (7 - 3 * s.e) * n * s.sigma * np.sqrt(T)
         assert np.max(np.abs((qx + qy + w * (kappa * d(T) + mu * d(n)))[inner])) < 1e-4 * s.S
         assert np.max(np.abs(((qy - 3 * qx) / 2 + 3 * n * Ty / (4 * nu_m) * d(Ty - Tx))[inner])) < 1e-4 * s.S
@@ -158,6 +158,9 @@ def test_floor_top_mass_and_energy_balance(state):
     assert s.qx_samples[0] == pytest.approx(0.0, abs=1e-9 * s.S)  # the floor does not feed x
     assert s.q_samples[0] == pytest.approx(s.S, rel=1e-6)
     assert abs(s.q_top) < 1e-9 * s.S and abs(s.qx_top) < 1e-9 * s.S
+    # the profile's methods (flux(z) is the heat flux: the `flux` argument is the field flux_law)
+    assert s.flux(0.0) == pytest.approx(s.S, rel=1e-6) and s.flux_x(0.0) == pytest.approx(0.0, abs=1e-9 * s.S)
+    assert s.flux_law in ("moment", "grad-split")
     # S = D, D integrated independently on the profile: to the solver's tolerance (rtol 1e-5)
     assert abs(s.S - s.D) < 1e-5 * s.S
     n = 4 * s.nu_samples / math.pi

@@ -583,7 +583,7 @@ class HydroAnisoSolution(HydroSolution):
     pressure_term: <(Z - 1)(Tx + 3 Ty)/4> (the Enskog part of g h = <Ty> + pressure_term).
     """
 
-    flux: str = "moment"
+    flux_law: str = "moment"  # the `flux` argument (not `flux`: that is HydroSolution.flux(z), the heat flux)
     heat_flux: str = "chapman-enskog"
     Tx: float = math.nan
     Ty: float = math.nan
@@ -871,7 +871,7 @@ def _solution(pb: _AnisoProblem, x, Y, x_end, floor_input, meta) -> HydroAnisoSo
                      " collisions='nonlocal' is closer to the simulations there (docs/validation.md, section 7)")
     return HydroAnisoSolution(
         N=N, g=g, e=e, U0=U0, U2=U2, sigma=sigma, drive=meta["drive"], closure=meta["closure"],
-        source=meta["source"], floor=meta["floor"], top=meta["top"], flux=meta["flux"],
+        source=meta["source"], floor=meta["floor"], top=meta["top"], flux_law=meta["flux"],
         heat_flux=meta["heat_flux"], T=float(T_mean), T_floor=float(T[0]),
         T_min=float(T[i_min]),
         z_T_min=float(z[i_min]), nu0=nu0, rho0=nu0 / pb.area, h=float(h), h0=h0, x=2.0 * (float(h) - h0) / sigma,
