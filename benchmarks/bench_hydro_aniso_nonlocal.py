@@ -7,8 +7,9 @@ fixed point of collocations).  Prints one JSON object.
 Per state (symmetric sawtooth unless named): cpu_seconds (median CPU time of one nonlocal solve, the
 local solve it starts from included; the machine is shared, CPU time is the steadier number),
 wall_seconds, local_cpu_seconds (the same state with local collisions), collocations (the solution's
-nonlocal_iterations), and T, h, Cpp.  After a first solve that imports scipy and builds the floor
-tables.  States: Fig. 2 (N sigma = 3), the McNamara-Luding central set (N = 3.2, e = 0.95) at
+nonlocal_iterations), and T, h, Cpp, Tx, Ty.  After a warm-up solve at Fig. 2 with the same
+collisions (it imports scipy, builds the floor tables and the nonlocal grids' first-call caches), so
+that the per-state numbers are steady-state costs.  States: Fig. 2 (N sigma = 3), the McNamara-Luding central set (N = 3.2, e = 0.95) at
 U0 = 0.651, 1.68, 2.31 and its asymmetric sawtooth at U0 = 0.36, the tall eps = 0.03 bed
 (h ~ 1200 sigma).  --collisions nonlocal-grad times Grad's heat-flux velocities in the same
 collisions instead (2-6 s CPU per state).
@@ -47,7 +48,8 @@ def main():
     ap.add_argument("--states", nargs="+", default=list(STATES), choices=list(STATES))
     ap.add_argument("--collisions", choices=("nonlocal", "nonlocal-grad"), default="nonlocal")
     args = ap.parse_args()
-    solve(**STATES["fig2"], model="hydro-aniso")  # imports scipy, builds the floor tables
+    # warm-up with the timed collisions: scipy's import, the floor tables, the nonlocal first-call set-up
+    solve(**STATES["fig2"], model="hydro-aniso", collisions=args.collisions)
     out = {"collisions": args.collisions, "states": {}}
     for name in args.states:
         kw = STATES[name]
@@ -59,7 +61,7 @@ def main():
             "wall_seconds": statistics.median(r[1] for r in runs),
             "local_cpu_seconds": statistics.median(local),
             "collocations": s.nonlocal_iterations,
-            "T": s.T, "h": s.h, "Cpp": s.Cpp,
+            "T": s.T, "h": s.h, "Cpp": s.Cpp, "Tx": s.Tx, "Ty": s.Ty,
         }
     cpus = [v["cpu_seconds"] for v in out["states"].values()]
     out["median_cpu_seconds"] = statistics.median(cpus)
