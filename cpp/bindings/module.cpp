@@ -8,6 +8,7 @@ namespace nb = nanobind;
 void export_prediction(nb::module_& m);
 void export_floor(nb::module_& m);
 void export_engine(nb::module_& m);
+void export_theory(nb::module_& m);  // the theory's kernels (not the engine)
 
 NB_MODULE(_engine, m) {
   m.doc() = "vibrobed C++ event-driven engine";
@@ -17,4 +18,5 @@ NB_MODULE(_engine, m) {
   export_prediction(m);
   export_floor(m);
   export_engine(m);
+  export_theory(m);
 }

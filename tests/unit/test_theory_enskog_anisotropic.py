@@ -8,7 +8,8 @@ What is exact:
 - Enskog's collisional transfer: for an isotropic T(z) in a uniform bed the elastic production is
   d/dz(kappa_c dT/dz), kappa_c the nu^2 chi term of transport.py's conductivity, to O(sigma^2/L^2).
 - Newton's third law: int n F dz = 0.
-- Grad's kernel: an independent evaluation (eigh, product Gauss-Hermite, Gauss-Legendre in t), to 1e-10.
+- Grad's kernel: an independent evaluation (eigh, product Gauss-Hermite, Gauss-Legendre in t), to 1e-10,
+  for the C++ kernel and its numpy reference; the two agree to rounding.
 """
 
 import math
@@ -209,8 +210,9 @@ def reference_grad_kernel(c, s, T1, T2, g1, g2, e, correction_only):
     return out
 
 
+@pytest.mark.parametrize("implementation", ["c++", "numpy"])
 @pytest.mark.parametrize("correction_only", [False, True])
-def test_grad_kernel_is_exact(correction_only):
+def test_grad_kernel_is_exact(correction_only, implementation):
     # random strongly anisotropic temperatures (component ratios up to e^6) and large Grad coefficients,
     # against the independent evaluation above: equal to rounding (measured 1.3e-12)
     from vibrobed.theory.enskog_anisotropic import grad_kernel
@@ -222,12 +224,68 @@ def test_grad_kernel_is_exact(correction_only):
         g1, g2 = size * rng.standard_normal((2, 2, m))
         for th in (0.7, 2.9, -1.2, 0.0, 0.5 * math.pi):
             c, s = math.cos(th), math.sin(th)
-            got = grad_kernel(c, s, T1, T2, g1, g2, 0.85, correction_only)
+            got = grad_kernel(c, s, T1, T2, g1, g2, 0.85, correction_only, implementation)
             want = reference_grad_kernel(c, s, T1, T2, g1, g2, 0.85, correction_only)
             for k, g, ref, scale in zip((c, s), got, want[0::2], want[1::2]):
                 # relative, but not where the integrand's two signs cancel to below 1e-3 of its scale
                 np.testing.assert_allclose(g, ref, rtol=1e-10, atol=1e-13 * np.max(scale))
                 np.testing.assert_array_less(np.abs(g - ref), 1e-10 * np.maximum(np.abs(ref), 1e-3 * scale) + 1e-300)
+
+
+@pytest.mark.parametrize("correction_only", [False, True])
+def test_the_cpp_grad_kernel_is_the_numpy_reference(correction_only):
+    # random angles (and the rows c = 0, s = 0), component ratios up to e^6, Grad coefficients up to ~50,
+    # one scalar argument broadcast (stride 0 in the C++ kernel): equal to rounding.  Both carry the
+    # rounding error of a value that is a near cancellation of its integrand's signs, so: relative to the
+    # integrand's scale (the reference's integral of |integrand|) measured 5e-16; relative to the value
+    # itself, but not below 1e-3 of that scale, 2.7e-13 (the cancellation amplifies the rounding); where
+    # the value is a tenth of the scale or more, 3e-15
+    from vibrobed.theory.enskog_anisotropic import grad_kernel
+
+    rng = np.random.default_rng(17)
+    m = 400
+    th = rng.uniform(-math.pi, math.pi, m)
+    c, s = np.cos(th), np.sin(th)
+    c[:20], s[:20] = 0.0, np.where(np.arange(20) % 2, 1.0, -1.0)  # vertical contacts: kx = 0
+    c[20:40], s[20:40] = np.where(np.arange(20) % 2, 1.0, -1.0), 0.0  # horizontal: kz = 0
+    T1, T2 = np.exp(rng.uniform(-3.0, 3.0, (2, 2, m)))
+    g1, g2 = rng.choice([0.1, 1.0, 4.0, 12.0], (2, 2, m)) * rng.standard_normal((2, 2, m))
+    e = 0.85
+    got = grad_kernel(c, s, T1, T2, g1, g2, e, correction_only)
+    ref = grad_kernel(c, s, T1, T2, g1, g2, e, correction_only, implementation="numpy")
+    assert np.all(got[0][:20] == 0.0) and np.all(got[1][20:40] == 0.0)
+    scales = np.array([[x[0] for x in reference_grad_kernel(c[i], s[i], T1[:, i, None], T2[:, i, None], g1[:, i, None],
+                                                            g2[:, i, None], e, correction_only)[1::2]]
+                       for i in range(m)]).T  # (the reference takes one angle at a time)
+    for k, r, scale in zip(got, ref, scales):
+        on = scale > 0.0
+        assert np.all(k[~on] == 0.0) and np.all(r[~on] == 0.0)
+        d = np.abs(k - r)[on]
+        np.testing.assert_array_less(d, 1e-14 * scale[on])
+        np.testing.assert_array_less(d, 1e-12 * np.maximum(np.abs(r[on]), 1e-3 * scale[on]))
+        big = np.abs(r[on]) > 0.1 * scale[on]
+        np.testing.assert_array_less(d[big], 1e-13 * np.abs(r[on][big]))
+    # a scalar angle broadcast over arrays of temperatures, and 0-d arguments
+    one = grad_kernel(0.6, 0.8, (T1[0], T1[1]), (T2[0], T2[1]), (g1[0], g1[1]), (g2[0], g2[1]), e, correction_only)
+    two = grad_kernel(0.6, 0.8, (T1[0], T1[1]), (T2[0], T2[1]), (g1[0], g1[1]), (g2[0], g2[1]), e, correction_only,
+                      implementation="numpy")
+    for k, r in zip(one, two):
+        np.testing.assert_allclose(k, r, rtol=1e-11, atol=1e-15 * np.max(np.abs(r)))
+    point = grad_kernel(0.6, 0.8, (1.0, 2.0), (1.5, 0.5), (0.2, -0.1), (0.1, 0.3), e, correction_only)
+    assert point[0].shape == () and point[1].shape == ()
+    assert float(point[0]) == pytest.approx(float(grad_kernel(0.6, 0.8, (1.0, 2.0), (1.5, 0.5), (0.2, -0.1), (0.1, 0.3), e,
+                                                              correction_only, "numpy")[0]), rel=1e-13)
+
+
+def test_grad_kernel_refuses_unknown_implementations_and_mismatched_lengths():
+    from vibrobed import _engine
+    from vibrobed.theory.enskog_anisotropic import grad_kernel
+
+    with pytest.raises(ValueError, match="implementation"):
+        grad_kernel(1.0, 0.0, (1.0, 1.0), (1.0, 1.0), (0.0, 0.0), (0.0, 0.0), 0.9, implementation="fortran")
+    a = np.ones(3)
+    with pytest.raises(ValueError, match="s has 2 values, c has 3"):
+        _engine.grad_kernel(a, np.ones(2), a, a, a, a, a, a, a, a, 0.9, False)
 
 
 def test_the_kernels_xi_rule_is_exact_to_degree_7():

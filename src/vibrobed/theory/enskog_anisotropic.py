@@ -131,7 +131,7 @@ def _gauss_3d_degree7():
 
 
 _XI, _XI_W = _gauss_3d_degree7()
-_BLOCK = 1024  # points per block of the kernel (its temporaries, (4, block, 27), stay in cache)
+_BLOCK = 1024  # points per block of the numpy kernel (its temporaries, (4, block, 27), stay in cache)
 
 
 def _grad_factor(x, z, p, q, a, b):
@@ -144,22 +144,33 @@ def _grad_factor(x, z, p, q, a, b):
             np.broadcast_to(q * (a * q * q + b * p * p), z.shape))
 
 
-def grad_kernel(c, s, T1, T2, g1, g2, e, correction_only: bool = False):
+def grad_kernel(c, s, T1, T2, g1, g2, e, correction_only: bool = False, implementation: str = "c++"):
     """E[G+ d(cx^2/2)], E[G+ d(cz^2/2)] of disk 1 per collision with contact normal k = (c, s) (from
     1 to its partner 2), for independent Grad velocities: disk i Gaussian with (Tx, Tz) = Ti times
     1 + a He3(uz) + b (ux^2 - 1) uz with (a, b) = gi.  All arguments (c and s too) broadcast together.
-    correction_only: the Grad minus the Gaussian value (computed as such, no cancellation)."""
+    correction_only: the Grad minus the Gaussian value (computed as such, no cancellation).
+    implementation: "c++" (vibrobed._engine.grad_kernel, cpp/src/theory_grad_kernel.cpp: ~10x faster)
+    or "numpy" (_grad_kernel_flat_numpy, the reference): the same integrand, equal to rounding."""
+    if implementation not in ("c++", "numpy"):
+        raise ValueError(f"implementation: 'c++' or 'numpy', got {implementation!r}")
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (c, s, *T1, *T2, *g1, *g2)))
     shape = arrays[0].shape
-    flat = [v.reshape(-1) for v in arrays]
+    flat = [v.reshape(-1) for v in arrays]  # (views where they can be: the C++ kernel takes any stride)
+    if implementation == "c++":
+        from vibrobed import _engine
+
+        kx, kz = _engine.grad_kernel(*flat, float(e), bool(correction_only))
+        return kx.reshape(shape), kz.reshape(shape)
     kx, kz = np.empty(flat[0].size), np.empty(flat[0].size)
     for i in range(0, flat[0].size, _BLOCK):
-        kx[i: i + _BLOCK], kz[i: i + _BLOCK] = _grad_kernel_flat(*(v[i: i + _BLOCK] for v in flat), e, correction_only)
+        kx[i: i + _BLOCK], kz[i: i + _BLOCK] = _grad_kernel_flat_numpy(*(v[i: i + _BLOCK] for v in flat), e,
+                                                                       correction_only)
     return kx.reshape(shape), kz.reshape(shape)
 
 
-def _grad_kernel_flat(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correction_only):
-    """grad_kernel on 1D arrays (m,)."""
+def _grad_kernel_flat_numpy(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correction_only):
+    """grad_kernel on 1D arrays (m,), in numpy: the reference of the C++ kernel (which forms the same
+    integrand point by point, summing the rule's points xi and -xi as one: its even and odd parts)."""
     rT = np.sqrt(np.stack([Tx1, Tz1, Tx2, Tz2]))
     s2 = np.maximum(c * c * (Tx1 + Tx2) + s * s * (Tz1 + Tz2), 1e-300)
     sd = np.sqrt(s2)
