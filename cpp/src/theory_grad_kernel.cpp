@@ -73,25 +73,171 @@ HalfRule make_half_rule() {
   return h;
 }
 
+// L points at once: the hot loop's arithmetic on arrays of L values, which the compiler vectorises
+// (plain element-wise loops; the same operations in the same order as for one point).
+template <int L>
+struct Lanes {
+  double v[L];
+  static Lanes all(double x) {
+    Lanes r;
+    for (int l = 0; l < L; ++l) r.v[l] = x;
+    return r;
+  }
+};
+template <int L>
+inline Lanes<L> operator+(const Lanes<L>& a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] + b.v[l];
+  return r;
+}
+template <int L>
+inline Lanes<L> operator-(const Lanes<L>& a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] - b.v[l];
+  return r;
+}
+template <int L>
+inline Lanes<L> operator*(const Lanes<L>& a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] * b.v[l];
+  return r;
+}
+template <int L>
+inline Lanes<L> operator/(const Lanes<L>& a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] / b.v[l];
+  return r;
+}
+template <int L>
+inline Lanes<L> operator*(double a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a * b.v[l];
+  return r;
+}
+template <int L>
+inline Lanes<L> operator-(const Lanes<L>& a, double b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] - b;
+  return r;
+}
+template <int L>
+inline Lanes<L> operator+(const Lanes<L>& a, double b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] + b;
+  return r;
+}
+template <int L>
+inline Lanes<L> operator-(double a, const Lanes<L>& b) {
+  Lanes<L> r;
+  for (int l = 0; l < L; ++l) r.v[l] = a - b.v[l];
+  return r;
+}
+
 // Grad's factor minus 1 of one disk, a He3(uz) + b (ux^2 - 1) uz for ux = p t + x, uz = q t + z, as a
 // cubic in t (coefficients of t^0..t^3); the parts that do not depend on (x, z) are precomputed.
+template <int L>
 struct GradFactor {
-  double a, b, p, three_aq, two_p, slope2, two_bpq, f3;
-  GradFactor(double p_, double q, double a_, double b_)
-      : a(a_), b(b_), p(p_), three_aq(3.0 * a_ * q), two_p(2.0 * p_),
-        slope2(3.0 * a_ * q * q + b_ * p_ * p_), two_bpq(2.0 * b_ * p_ * q),
-        f3(q * (a_ * q * q + b_ * p_ * p_)), q_(q) {}
-  void operator()(double x, double z, double f[4]) const {
-    const double x2m1 = x * x - 1.0, z2 = z * z;
+  Lanes<L> a, b, q, three_aq, two_p, slope2, two_bpq, f3;
+  void set(int l, double p, double q_, double a_, double b_) {
+    a.v[l] = a_;
+    b.v[l] = b_;
+    q.v[l] = q_;
+    three_aq.v[l] = 3.0 * a_ * q_;
+    two_p.v[l] = 2.0 * p;
+    slope2.v[l] = 3.0 * a_ * q_ * q_ + b_ * p * p;
+    two_bpq.v[l] = 2.0 * b_ * p * q_;
+    f3.v[l] = q_ * (a_ * q_ * q_ + b_ * p * p);
+  }
+  void operator()(const Lanes<L>& x, const Lanes<L>& z, Lanes<L> f[4]) const {
+    const Lanes<L> x2m1 = x * x - 1.0, z2 = z * z;
     f[0] = z * (a * (z2 - 3.0) + b * x2m1);
-    f[1] = three_aq * (z2 - 1.0) + b * (two_p * x * z + q_ * x2m1);
+    f[1] = three_aq * (z2 - 1.0) + b * (two_p * x * z + q * x2m1);
     f[2] = slope2 * z + two_bpq * x;
     f[3] = f3;
   }
-
- private:
-  double q_;
 };
+
+// One pair's input.
+struct Point {
+  double c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2;
+};
+
+// The kernel at L points (the numpy reference's steps, vibrobed.theory.enskog_anisotropic).
+template <int L>
+void kernel_block(const Point* pt, double e, bool correction_only, double* kx, double* kz) {
+  static const HalfLineMoments moments;
+  static const HalfRule rule = make_half_rule();
+  const auto& M = moments.M;
+
+  // In units of each component's sqrt(T) the four velocity components are a standard Gaussian in 4D;
+  // G = sd t with t = nhat.u, and u = nhat t + Q xi (Q: the Householder basis normal to nhat):
+  // v = nhat + sign(n0) e0, Q's columns e_j - v v_j / (1 + |n0|) (|v|^2 >= 2: no cancellation).
+  double rTx[L], rTz[L], s2[L], sd[L];
+  Lanes<L> n0, n1, n2, n3, v0, inv_den;
+  GradFactor<L> g1, g2;
+  for (int l = 0; l < L; ++l) {
+    const Point& p = pt[l];
+    const double rT[4] = {std::sqrt(p.Tx1), std::sqrt(p.Tz1), std::sqrt(p.Tx2), std::sqrt(p.Tz2)};
+    rTx[l] = rT[0];
+    rTz[l] = rT[1];
+    s2[l] = std::max(p.c * p.c * (p.Tx1 + p.Tx2) + p.s * p.s * (p.Tz1 + p.Tz2), 1e-300);
+    sd[l] = std::sqrt(s2[l]);
+    n0.v[l] = rT[0] * p.c / sd[l];
+    n1.v[l] = rT[1] * p.s / sd[l];
+    n2.v[l] = rT[2] * -p.c / sd[l];
+    n3.v[l] = rT[3] * -p.s / sd[l];
+    v0.v[l] = n0.v[l] + (n0.v[l] >= 0.0 ? 1.0 : -1.0);
+    inv_den.v[l] = 1.0 / (1.0 + std::fabs(n0.v[l]));  // (one division per point, not per xi)
+    g1.set(l, n0.v[l], n1.v[l], p.a1, p.b1);
+    g2.set(l, n2.v[l], n3.v[l], p.a2, p.b2);
+  }
+  const double one = correction_only ? 0.0 : 1.0;  // the Gaussian's part of (1 + f1)(1 + f2)
+
+  // At one xi: E_k = E_t[t+ t^k (1 + f1)(1 + f2)] = sum_d M_(d+k) C_d, C the coefficients in t of the
+  // product.  Gives the part of E_2 even in xi and the part of E_1 odd in xi (f's coefficients of
+  // t^0, t^2 are odd in xi, those of t^1, t^3 even; a pair xi, -xi sums to twice these).
+  auto parts = [&](const Lanes<L>& r0, const Lanes<L>& r1, const Lanes<L>& r2, const Lanes<L>& r3,
+                   Lanes<L>& E2_even, Lanes<L>& E1_odd) {
+    Lanes<L> f[4], h[4];
+    g1(r0, r1, f);
+    g2(r2, r3, h);
+    const Lanes<L> P0 = f[0] * h[0];
+    const Lanes<L> P1 = f[0] * h[1] + f[1] * h[0];
+    const Lanes<L> P2 = f[0] * h[2] + f[1] * h[1] + f[2] * h[0];
+    const Lanes<L> P3 = f[0] * h[3] + f[1] * h[2] + f[2] * h[1] + f[3] * h[0];
+    const Lanes<L> P4 = f[1] * h[3] + f[2] * h[2] + f[3] * h[1];
+    const Lanes<L> P5 = f[2] * h[3] + f[3] * h[2];
+    const Lanes<L> P6 = f[3] * h[3];
+    E2_even = M[2] * (P0 + one) + M[4] * P2 + M[6] * P4 + M[8] * P6 + M[3] * (f[1] + h[1]) + M[5] * (f[3] + h[3]);
+    E1_odd = M[2] * P1 + M[4] * P3 + M[6] * P5 + M[1] * (f[0] + h[0]) + M[3] * (f[2] + h[2]);
+  };
+
+  // over xi: S2 = E[t+ t^2 phi], and E[t+ t u phi] = E[r E_1] + nhat E[t+ t^2 phi] for disk 1's components
+  const Lanes<L> zero = Lanes<L>::all(0.0);
+  Lanes<L> S2, E1_odd, Sx = zero, Sz = zero;
+  parts(zero, zero, zero, zero, S2, E1_odd);  // the origin: the odd parts vanish there
+  S2 = rule.w0 * S2;
+  for (std::size_t q = 0; q < rule.x.size(); ++q) {
+    const auto& xi = rule.x[q];
+    const Lanes<L> proj = (xi[0] * n1 + xi[1] * n2 + xi[2] * n3) * inv_den;
+    const Lanes<L> r0 = zero - v0 * proj, r1 = xi[0] - n1 * proj;
+    Lanes<L> E2_even;
+    parts(r0, r1, xi[1] - n2 * proj, xi[2] - n3 * proj, E2_even, E1_odd);
+    const double w = rule.w2[q];
+    S2 = S2 + w * E2_even;
+    Sx = Sx + w * (r0 * E1_odd);
+    Sz = Sz + w * (r1 * E1_odd);
+  }
+  const double hk = 0.5 * (1.0 + e);  // disk 1's velocity changes by -hk G k; G+ G^j = sd^(j+1) t+ t^j
+  for (int l = 0; l < L; ++l) {
+    const double c = pt[l].c, s = pt[l].s;
+    const double sx = Sx.v[l] + n0.v[l] * S2.v[l], sz = Sz.v[l] + n1.v[l] * S2.v[l];
+    kx[l] = s2[l] * (-hk * c * rTx[l] * sx + 0.5 * hk * hk * sd[l] * c * c * S2.v[l]);
+    kz[l] = s2[l] * (-hk * s * rTz[l] * sz + 0.5 * hk * hk * sd[l] * s * s * S2.v[l]);
+  }
+}
+
+constexpr int kLanes = 4;  // points per block of grad_kernel
 
 }  // namespace
 
@@ -103,69 +249,27 @@ const GaussRule3D& gauss_3d_degree7() {
 std::array<double, 2> grad_kernel_point(double c, double s, double Tx1, double Tz1, double Tx2, double Tz2,
                                         double a1, double b1, double a2, double b2, double e,
                                         bool correction_only) {
-  static const HalfLineMoments moments;
-  static const HalfRule rule = make_half_rule();
-  const auto& M = moments.M;
-
-  // In units of each component's sqrt(T) the four velocity components are a standard Gaussian in 4D;
-  // G = sd t with t = nhat.u, and u = nhat t + Q xi (Q: the Householder basis normal to nhat).
-  const double rT[4] = {std::sqrt(Tx1), std::sqrt(Tz1), std::sqrt(Tx2), std::sqrt(Tz2)};
-  const double s2 = std::max(c * c * (Tx1 + Tx2) + s * s * (Tz1 + Tz2), 1e-300);
-  const double sd = std::sqrt(s2);
-  const double nhat[4] = {rT[0] * c / sd, rT[1] * s / sd, rT[2] * -c / sd, rT[3] * -s / sd};
-  // v = nhat + sign(n0) e0; Q's columns e_j - v v_j / (1 + |n0|) (|v|^2 >= 2: no cancellation)
-  const double v0 = nhat[0] + (nhat[0] >= 0.0 ? 1.0 : -1.0);
-  const double den = 1.0 + std::fabs(nhat[0]);
-  const GradFactor g1(nhat[0], nhat[1], a1, b1), g2(nhat[2], nhat[3], a2, b2);
-  const double one = correction_only ? 0.0 : 1.0;  // the Gaussian's part of (1 + f1)(1 + f2)
-
-  // At one xi: E_k = E_t[t+ t^k (1 + f1)(1 + f2)] = sum_d M_(d+k) C_d, C the coefficients in t of the
-  // product.  Returns the part of E_2 even in xi and the part of E_1 odd in xi (f's coefficients of
-  // t^0, t^2 are odd in xi, those of t^1, t^3 even; the pair's sums are twice these).
-  auto parts = [&](double r0, double r1, double r2, double r3, double& E2_even, double& E1_odd) {
-    double f[4], h[4];
-    g1(r0, r1, f);
-    g2(r2, r3, h);
-    const double P0 = f[0] * h[0];
-    const double P1 = f[0] * h[1] + f[1] * h[0];
-    const double P2 = f[0] * h[2] + f[1] * h[1] + f[2] * h[0];
-    const double P3 = f[0] * h[3] + f[1] * h[2] + f[2] * h[1] + f[3] * h[0];
-    const double P4 = f[1] * h[3] + f[2] * h[2] + f[3] * h[1];
-    const double P5 = f[2] * h[3] + f[3] * h[2];
-    const double P6 = f[3] * h[3];
-    E2_even = M[2] * (P0 + one) + M[4] * P2 + M[6] * P4 + M[8] * P6 + M[3] * (f[1] + h[1]) + M[5] * (f[3] + h[3]);
-    E1_odd = M[2] * P1 + M[4] * P3 + M[6] * P5 + M[1] * (f[0] + h[0]) + M[3] * (f[2] + h[2]);
-  };
-
-  // over xi: S2 = E[t+ t^2 phi], and E[t+ t u phi] = E[r E_1] + nhat E[t+ t^2 phi] for disk 1's components
-  double S2, E1_odd, Sx = 0.0, Sz = 0.0;
-  parts(0.0, 0.0, 0.0, 0.0, S2, E1_odd);  // the origin: the odd parts vanish there
-  S2 *= rule.w0;
-  for (std::size_t q = 0; q < rule.x.size(); ++q) {
-    const auto& xi = rule.x[q];
-    const double proj = (nhat[1] * xi[0] + nhat[2] * xi[1] + nhat[3] * xi[2]) / den;
-    const double r0 = -v0 * proj, r1 = xi[0] - nhat[1] * proj;
-    double E2_even;
-    parts(r0, r1, xi[1] - nhat[2] * proj, xi[2] - nhat[3] * proj, E2_even, E1_odd);
-    const double w = rule.w2[q];
-    S2 += w * E2_even;
-    Sx += w * r0 * E1_odd;
-    Sz += w * r1 * E1_odd;
-  }
-  Sx += nhat[0] * S2;
-  Sz += nhat[1] * S2;
-  const double hk = 0.5 * (1.0 + e);  // disk 1's velocity changes by -hk G k; G+ G^j = sd^(j+1) t+ t^j
-  return {s2 * (-hk * c * rT[0] * Sx + 0.5 * hk * hk * sd * c * c * S2),
-          s2 * (-hk * s * rT[1] * Sz + 0.5 * hk * hk * sd * s * s * S2)};
+  const Point p{c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2};
+  std::array<double, 2> k;
+  kernel_block<1>(&p, e, correction_only, &k[0], &k[1]);
+  return k;
 }
 
 void grad_kernel(std::size_t n, const GradKernelInput& in, double e, bool correction_only, double* kx,
                  double* kz) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = grad_kernel_point(in.c[i], in.s[i], in.Tx1[i], in.Tz1[i], in.Tx2[i], in.Tz2[i], in.a1[i],
-                                     in.b1[i], in.a2[i], in.b2[i], e, correction_only);
-    kx[i] = k[0];
-    kz[i] = k[1];
+  Point p[kLanes];
+  double bx[kLanes], bz[kLanes];
+  for (std::size_t i = 0; i < n; i += kLanes) {
+    const std::size_t m = std::min<std::size_t>(kLanes, n - i);
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const std::size_t j = i + std::min(l, m - 1);  // a last, partial block repeats its last point
+      p[l] = {in.c[j], in.s[j], in.Tx1[j], in.Tz1[j], in.Tx2[j], in.Tz2[j], in.a1[j], in.b1[j], in.a2[j], in.b2[j]};
+    }
+    kernel_block<kLanes>(p, e, correction_only, bx, bz);
+    for (std::size_t l = 0; l < m; ++l) {
+      kx[i + l] = bx[l];
+      kz[i + l] = bz[l];
+    }
   }
 }
 

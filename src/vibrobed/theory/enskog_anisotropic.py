@@ -213,13 +213,14 @@ def grad_production(pairs: AnisotropicPairs, qx, qy, *, correction_only: bool = 
     a2, b2 = _shifted(a1, pairs.shift, pairs.dz), _shifted(b1, pairs.shift, pairs.dz)  # the partner's
     # all the pairs' rows at once (each two angles: Grad's factors are even in cx too), where there are partners
     weight = pairs.n2 * pairs.chi
-    on = (weight != 0.0) & (pairs.n != 0.0)[None, :]
-    row = lambda x: np.broadcast_to(x, weight.shape)[on]  # noqa: E731
-    kx, ky = grad_kernel(row(np.cos(_TH_HALF)[:, None]), row(_SIN), (row(pairs.Tx), row(pairs.Ty)),
-                         (pairs.Tx2[on], pairs.Ty2[on]), (row(a1), row(b1)), (a2[on], b2[on]), pairs.e,
+    on = np.flatnonzero((weight != 0.0) & (pairs.n != 0.0)[None, :])  # (flat indices: gathers, no masks)
+    rows, cols = np.divmod(on, weight.shape[1])
+    at = lambda x: x.reshape(-1)[on]  # noqa: E731  (a field on the rows' grid)
+    kx, ky = grad_kernel(np.cos(_TH_HALF)[rows], _SIN[:, 0][rows], (pairs.Tx[cols], pairs.Ty[cols]),
+                         (at(pairs.Tx2), at(pairs.Ty2)), (a1[cols], b1[cols]), (at(a2), at(b2)), pairs.e,
                          correction_only)
-    Px, Py = np.zeros_like(weight), np.zeros_like(weight)
-    Px[on], Py[on] = weight[on] * kx, weight[on] * ky
-    Px, Py = Px.sum(axis=0), Py.sum(axis=0)
+    w = at(weight)
+    Px = np.bincount(cols, weights=w * kx, minlength=weight.shape[1])
+    Py = np.bincount(cols, weights=w * ky, minlength=weight.shape[1])
     pre = 2.0 * pairs.sigma * pairs.n * _DTH
     return pre * Px, pre * Py

@@ -301,6 +301,8 @@ HOLD = 1.0
 NONLOCAL_HALVINGS = 4
 #: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields.
 NONLOCAL_LOOSE = 0.1
+NONLOCAL_LOOSE_MAX = 1e-3
+NONLOCAL_STAGE_MIXING = 1.5
 #: Nonlocal collisions: the fixed point's tolerance (max norm of the change of dP / N g and R).  The
 #: collocation's adaptive mesh (rtol 1e-5) puts a noise floor of ~4e-5 on the fields of a dense bed
 #: (measured, central U0 = 0.651), which model hydro's 1e-5 would chase; T, h and Cpp are converged to
@@ -554,7 +556,7 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
         state.update(sol=new, samples=C.samples(pb, new, x_max), v=v, calls=state["calls"] + 1, tol=tol)
 
     def residual(v, relax):
-        solve_with(v, min(max(rtol, NONLOCAL_LOOSE * state["residual"]), 1e-3))
+        solve_with(v, min(max(rtol, NONLOCAL_LOOSE * state["residual"]), NONLOCAL_LOOSE_MAX))
         fields, state["x_nodes"] = C.fields(pb, state["samples"], z, z_ext, scale, relax)
         f = fields - v
         state["residual"] = float(np.max(np.abs(f)))
@@ -565,10 +567,11 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
     # far off can be far from the one the collocation reaches), then those of its relaxed density
     # (a new fixed-point map: Anderson starts afresh)
     v = nonlocal_fixed_point(lambda v: residual(v, False), v0, "hydro-aniso",
-                             NONLOCAL_RELAX_BELOW if NONLOCAL_RELAX else NONLOCAL_TOL_ANISO)
+                             NONLOCAL_RELAX_BELOW if NONLOCAL_RELAX else NONLOCAL_TOL_ANISO, NONLOCAL_STAGE_MIXING)
     if NONLOCAL_RELAX:
         v, state["x_nodes"] = C.fields(pb, state["samples"], z, z_ext, scale, True)
-        v = nonlocal_fixed_point(lambda v: residual(v, True), v, "hydro-aniso", NONLOCAL_TOL_ANISO)
+        v = nonlocal_fixed_point(lambda v: residual(v, True), v, "hydro-aniso", NONLOCAL_TOL_ANISO,
+                                 NONLOCAL_STAGE_MIXING)
     if state["tol"] > rtol:  # (converged in a loose step: the profile to the model's tolerance)
         solve_with(v, rtol)
     return state["sol"], state["calls"]
