@@ -27,7 +27,7 @@ enable_testing()
 set(SAN_ENV
   "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
   "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
-foreach(name test_box test_bed test_state test_floor test_queue test_queue_far_future test_drag)
+foreach(name test_box test_bed test_state test_floor test_queue test_queue_far_future test_drag test_grad_kernel)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE vibrobed_core_san)
   add_test(NAME ${name} COMMAND ${name})
