@@ -273,4 +273,31 @@ void grad_kernel(std::size_t n, const GradKernelInput& in, double e, bool correc
   }
 }
 
+void grad_production_rows(const GradRowsInput& in, double e, bool correction_only, double* Px, double* Pz) {
+  for (std::size_t j = 0; j < in.cols; ++j) Px[j] = Pz[j] = 0.0;
+  Point p[kLanes];
+  std::size_t col[kLanes];
+  double w[kLanes], bx[kLanes], bz[kLanes];
+  std::size_t m = 0;  // points in the block
+  auto flush = [&]() {
+    for (std::size_t l = m; l < kLanes; ++l) p[l] = p[m - 1];  // a partial block repeats its last point
+    kernel_block<kLanes>(p, e, correction_only, bx, bz);
+    for (std::size_t l = 0; l < m; ++l) {  // (in the points' order: each column's sum runs down the rows)
+      Px[col[l]] += w[l] * bx[l];
+      Pz[col[l]] += w[l] * bz[l];
+    }
+    m = 0;
+  };
+  for (std::size_t i = 0; i < in.rows; ++i)
+    for (std::size_t j = 0; j < in.cols; ++j) {
+      const std::size_t k = i * in.cols + j;
+      if (in.w[k] == 0.0) continue;
+      p[m] = {in.c[i], in.s[i], in.Tx1[j], in.Tz1[j], in.Tx2[k], in.Tz2[k], in.a1[j], in.b1[j], in.a2[k], in.b2[k]};
+      col[m] = j;
+      w[m++] = in.w[k];
+      if (m == kLanes) flush();
+    }
+  if (m) flush();
+}
+
 }  // namespace vibrobed::theory

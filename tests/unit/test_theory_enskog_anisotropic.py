@@ -277,6 +277,24 @@ def test_the_cpp_grad_kernel_is_the_numpy_reference(correction_only):
                                                               correction_only, "numpy")[0]), rel=1e-13)
 
 
+@pytest.mark.parametrize("correction_only", [False, True])
+def test_the_cpp_grad_production_is_the_numpy_one(correction_only):
+    # the rows' weighted sums in C++ against grad_kernel's numpy reference on the gathered points (the
+    # same sums in the same order): a layered bed with a floor (partners cut off) and a dilute top
+    from vibrobed.theory.enskog_anisotropic import grad_production
+
+    z = np.arange(0.0, 12.0, 0.025)
+    n = np.where(z < 9.0, 0.9 * np.exp(-z / 3.0) * (1.0 + 0.3 * np.cos(2 * math.pi * z)), 0.0)
+    Tx, Ty = 1.0 + 0.05 * z, 1.8 - 0.06 * z
+    pr = AnisotropicPairs(z, n, Tx, Ty, 1.0, "paper", 0.9)
+    qx, qy = 0.2 * n * Tx * np.sqrt(Ty), -0.3 * n * Ty**1.5
+    got = grad_production(pr, qx, qy, correction_only=correction_only)
+    want = grad_production(pr, qx, qy, correction_only=correction_only, implementation="numpy")
+    for g, w in zip(got, want):
+        assert np.all(g[n == 0.0] == 0.0)
+        np.testing.assert_allclose(g, w, rtol=1e-12, atol=1e-15 * np.max(np.abs(w)))
+
+
 def test_grad_kernel_refuses_unknown_implementations_and_mismatched_lengths():
     from vibrobed import _engine
     from vibrobed.theory.enskog_anisotropic import grad_kernel
@@ -286,6 +304,9 @@ def test_grad_kernel_refuses_unknown_implementations_and_mismatched_lengths():
     a = np.ones(3)
     with pytest.raises(ValueError, match="s has 2 values, c has 3"):
         _engine.grad_kernel(a, np.ones(2), a, a, a, a, a, a, a, a, 0.9, False)
+    grid = np.ones((3, 4))
+    with pytest.raises(ValueError, match="c has 4 values, w has 3 rows"):
+        _engine.grad_production_rows(np.ones(4), a, *[np.ones(4)] * 4, *[grid] * 5, 0.9, False)
 
 
 def test_the_kernels_xi_rule_is_exact_to_degree_7():

@@ -38,6 +38,19 @@ std::array<double, 2> grad_kernel_point(double c, double s, double Tx1, double T
 void grad_kernel(std::size_t n, const GradKernelInput& in, double e, bool correction_only, double* kx,
                  double* kz);
 
+// The weighted kernel summed over a grid's rows of partners (enskog_anisotropic.grad_production):
+// for each column j (disk 1 at height j) Px[j] = sum_i w[i][j] kx(i, j), Pz the same with kz, over the
+// points with w != 0 (the others are skipped), in the order of the rows.  Row i has the contact normal
+// (c[i], s[i]); disk 1's temperatures and coefficients (Tx1, Tz1, a1, b1) are per column, disk 2's
+// (Tx2, Tz2, a2, b2) and w per point: arrays (rows, cols), C order.
+struct GradRowsInput {
+  std::size_t rows, cols;
+  const double *c, *s;                    // (rows)
+  const double *Tx1, *Tz1, *a1, *b1;      // (cols)
+  const double *Tx2, *Tz2, *a2, *b2, *w;  // (rows, cols)
+};
+void grad_production_rows(const GradRowsInput& in, double e, bool correction_only, double* Px, double* Pz);
+
 // The 27-point rule for the standard Gaussian in 3D (exact to degree 7), in the numpy reference's
 // order: the origin, the 6 axis points, the 12 edge points, the 8 corners.
 struct GaussRule3D {

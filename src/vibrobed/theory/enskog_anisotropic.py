@@ -202,25 +202,38 @@ def _grad_kernel_flat_numpy(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correct
             s2 * (-h * s * rT[1] * Sz + 0.5 * h * h * sd * s * s * S2))
 
 
-def grad_production(pairs: AnisotropicPairs, qx, qy, *, correction_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def grad_production(pairs: AnisotropicPairs, qx, qy, *, correction_only: bool = False,
+                    implementation: str = "c++") -> tuple[np.ndarray, np.ndarray]:
     """(Px, Py) of `pairs` for Grad's heat-flux velocity distribution at each height instead of the
     Gaussian (qx, qy: the kinetic fluxes n<cx^2 cz>/2, n<cz^3>/2 on the pairs' grid; molecular chaos,
     both partners' factors and their product kept).  With qx = qy = 0 it is pairs.production().
     In a uniform bed the terms linear in the fluxes cancel between partners above and below (the
     exchange moves by their square only); across a gradient of density they do not.
-    correction_only: Grad minus Gaussian (computed as such)."""
+    correction_only: Grad minus Gaussian (computed as such).  implementation: "c++" (the rows' weighted
+    sums in C++, vibrobed._engine.grad_production_rows) or "numpy" (grad_kernel's numpy reference on the
+    gathered points); the same sums in the same order."""
     a1, b1 = grad_coefficients(pairs.n, pairs.Tx, pairs.Ty, qx, qy)
     a2, b2 = _shifted(a1, pairs.shift, pairs.dz), _shifted(b1, pairs.shift, pairs.dz)  # the partner's
     # all the pairs' rows at once (each two angles: Grad's factors are even in cx too), where there are partners
-    weight = pairs.n2 * pairs.chi
-    on = np.flatnonzero((weight != 0.0) & (pairs.n != 0.0)[None, :])  # (flat indices: gathers, no masks)
-    rows, cols = np.divmod(on, weight.shape[1])
-    at = lambda x: x.reshape(-1)[on]  # noqa: E731  (a field on the rows' grid)
-    kx, ky = grad_kernel(np.cos(_TH_HALF)[rows], _SIN[:, 0][rows], (pairs.Tx[cols], pairs.Ty[cols]),
-                         (at(pairs.Tx2), at(pairs.Ty2)), (a1[cols], b1[cols]), (at(a2), at(b2)), pairs.e,
-                         correction_only)
-    w = at(weight)
-    Px = np.bincount(cols, weights=w * kx, minlength=weight.shape[1])
-    Py = np.bincount(cols, weights=w * ky, minlength=weight.shape[1])
+    weight = pairs.n2 * pairs.chi * (pairs.n != 0.0)[None, :]
+    if implementation == "c++":
+        from vibrobed import _engine
+
+        C = np.ascontiguousarray
+        Px, Py = _engine.grad_production_rows(C(np.cos(_TH_HALF)), C(_SIN[:, 0]), C(pairs.Tx), C(pairs.Ty), C(a1), C(b1),
+                                              C(pairs.Tx2), C(pairs.Ty2), C(a2), C(b2), C(weight), float(pairs.e),
+                                              bool(correction_only))
+    elif implementation == "numpy":
+        on = np.flatnonzero(weight != 0.0)  # (flat indices, row by row: each column's sum runs down the rows)
+        rows, cols = np.divmod(on, weight.shape[1])
+        at = lambda x: x.reshape(-1)[on]  # noqa: E731  (a field on the rows' grid)
+        kx, ky = grad_kernel(np.cos(_TH_HALF)[rows], _SIN[:, 0][rows], (pairs.Tx[cols], pairs.Ty[cols]),
+                             (at(pairs.Tx2), at(pairs.Ty2)), (a1[cols], b1[cols]), (at(a2), at(b2)), pairs.e,
+                             correction_only, implementation)
+        w = at(weight)
+        Px = np.bincount(cols, weights=w * kx, minlength=weight.shape[1])
+        Py = np.bincount(cols, weights=w * ky, minlength=weight.shape[1])
+    else:
+        raise ValueError(f"implementation: 'c++' or 'numpy', got {implementation!r}")
     pre = 2.0 * pairs.sigma * pairs.n * _DTH
     return pre * Px, pre * Py
