@@ -299,10 +299,15 @@ DENSE_FLOOR_NU = 0.15
 HOLD = 1.0
 #: Nonlocal collisions: how often a failed step of the fixed point is halved before giving up.
 NONLOCAL_HALVINGS = 4
-#: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields.
+#: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields,
+#: at most NONLOCAL_LOOSE_MAX (the early steps need no fine mesh); once that residual is below
+#: NONLOCAL_FINE_BELOW, the model's rtol: the mesh is refined once instead of at every step of the tail, and
+#: the last step is the fine one (no extra collocation after it).  Measured (bench_hydro_aniso_nonlocal.py,
+#: nonlocal-grad): one collocation fewer in five of its six states, T, h, Cpp, Tx, Ty within 1e-5 (9e-6 at
+#: Fig. 2, the rest below 2e-6) of the loose tail's, itself converged to ~1e-5 (NONLOCAL_TOL_ANISO).
 NONLOCAL_LOOSE = 0.1
 NONLOCAL_LOOSE_MAX = 1e-3
-NONLOCAL_STAGE_MIXING = 1.5
+NONLOCAL_FINE_BELOW = 3e-3
 #: Nonlocal collisions: the fixed point's tolerance (max norm of the change of dP / N g and R).  The
 #: collocation's adaptive mesh (rtol 1e-5) puts a noise floor of ~4e-5 on the fields of a dense bed
 #: (measured, central U0 = 0.651), which model hydro's 1e-5 would chase; T, h and Cpp are converged to
@@ -531,8 +536,9 @@ def _mass_above(n, dz: float, m_top: float):
 def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
     """The profile solved with its own nonlocal corrections: an Anderson-accelerated fixed point on the
     correction fields (as model hydro's), from the local profile `sol`; each step re-collocates from the
-    last profile, to a tolerance NONLOCAL_LOOSE times the last residual (at most 1e-3: the early steps
-    need no fine mesh), rtol at the end.  Returns (profile, number of collocations)."""
+    last profile, to a tolerance NONLOCAL_LOOSE times the last residual (at most NONLOCAL_LOOSE_MAX: the
+    early steps need no fine mesh), rtol once that residual is below NONLOCAL_FINE_BELOW and at the end.
+    Returns (profile, number of collocations)."""
     C = _AnisoNonlocalCorrection
     z, z_ext, x_max = C.grid(pb, sol)
     scale = pb.N * pb.g
@@ -556,7 +562,8 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
         state.update(sol=new, samples=C.samples(pb, new, x_max), v=v, calls=state["calls"] + 1, tol=tol)
 
     def residual(v, relax):
-        solve_with(v, min(max(rtol, NONLOCAL_LOOSE * state["residual"]), NONLOCAL_LOOSE_MAX))
+        loose = min(max(rtol, NONLOCAL_LOOSE * state["residual"]), NONLOCAL_LOOSE_MAX)
+        solve_with(v, rtol if state["residual"] < NONLOCAL_FINE_BELOW else loose)
         fields, state["x_nodes"] = C.fields(pb, state["samples"], z, z_ext, scale, relax)
         f = fields - v
         state["residual"] = float(np.max(np.abs(f)))
@@ -567,11 +574,10 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
     # far off can be far from the one the collocation reaches), then those of its relaxed density
     # (a new fixed-point map: Anderson starts afresh)
     v = nonlocal_fixed_point(lambda v: residual(v, False), v0, "hydro-aniso",
-                             NONLOCAL_RELAX_BELOW if NONLOCAL_RELAX else NONLOCAL_TOL_ANISO, NONLOCAL_STAGE_MIXING)
+                             NONLOCAL_RELAX_BELOW if NONLOCAL_RELAX else NONLOCAL_TOL_ANISO)
     if NONLOCAL_RELAX:
         v, state["x_nodes"] = C.fields(pb, state["samples"], z, z_ext, scale, True)
-        v = nonlocal_fixed_point(lambda v: residual(v, True), v, "hydro-aniso", NONLOCAL_TOL_ANISO,
-                                 NONLOCAL_STAGE_MIXING)
+        v = nonlocal_fixed_point(lambda v: residual(v, True), v, "hydro-aniso", NONLOCAL_TOL_ANISO)
     if state["tol"] > rtol:  # (converged in a loose step: the profile to the model's tolerance)
         solve_with(v, rtol)
     return state["sol"], state["calls"]
