@@ -73,87 +73,28 @@ HalfRule make_half_rule() {
   return h;
 }
 
-// L points at once: the hot loop's arithmetic on arrays of L values, which the compiler vectorises
-// (plain element-wise loops; the same operations in the same order as for one point).
-template <int L>
-struct Lanes {
-  double v[L];
-  static Lanes all(double x) {
-    Lanes r;
-    for (int l = 0; l < L; ++l) r.v[l] = x;
-    return r;
-  }
-};
-template <int L>
-inline Lanes<L> operator+(const Lanes<L>& a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] + b.v[l];
-  return r;
-}
-template <int L>
-inline Lanes<L> operator-(const Lanes<L>& a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] - b.v[l];
-  return r;
-}
-template <int L>
-inline Lanes<L> operator*(const Lanes<L>& a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] * b.v[l];
-  return r;
-}
-template <int L>
-inline Lanes<L> operator/(const Lanes<L>& a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] / b.v[l];
-  return r;
-}
-template <int L>
-inline Lanes<L> operator*(double a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a * b.v[l];
-  return r;
-}
-template <int L>
-inline Lanes<L> operator-(const Lanes<L>& a, double b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] - b;
-  return r;
-}
-template <int L>
-inline Lanes<L> operator+(const Lanes<L>& a, double b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a.v[l] + b;
-  return r;
-}
-template <int L>
-inline Lanes<L> operator-(double a, const Lanes<L>& b) {
-  Lanes<L> r;
-  for (int l = 0; l < L; ++l) r.v[l] = a - b.v[l];
-  return r;
-}
-
 // Grad's factor minus 1 of one disk, a He3(uz) + b (ux^2 - 1) uz for ux = p t + x, uz = q t + z, as a
-// cubic in t (coefficients of t^0..t^3); the parts that do not depend on (x, z) are precomputed.
+// cubic in t (coefficients of t^0..t^3); the parts that do not depend on (x, z) are precomputed, for L
+// points (one per lane).
 template <int L>
 struct GradFactor {
-  Lanes<L> a, b, q, three_aq, two_p, slope2, two_bpq, f3;
+  double a[L], b[L], q[L], three_aq[L], two_p[L], slope2[L], two_bpq[L], f3[L];
   void set(int l, double p, double q_, double a_, double b_) {
-    a.v[l] = a_;
-    b.v[l] = b_;
-    q.v[l] = q_;
-    three_aq.v[l] = 3.0 * a_ * q_;
-    two_p.v[l] = 2.0 * p;
-    slope2.v[l] = 3.0 * a_ * q_ * q_ + b_ * p * p;
-    two_bpq.v[l] = 2.0 * b_ * p * q_;
-    f3.v[l] = q_ * (a_ * q_ * q_ + b_ * p * p);
+    a[l] = a_;
+    b[l] = b_;
+    q[l] = q_;
+    three_aq[l] = 3.0 * a_ * q_;
+    two_p[l] = 2.0 * p;
+    slope2[l] = 3.0 * a_ * q_ * q_ + b_ * p * p;
+    two_bpq[l] = 2.0 * b_ * p * q_;
+    f3[l] = q_ * (a_ * q_ * q_ + b_ * p * p);
   }
-  void operator()(const Lanes<L>& x, const Lanes<L>& z, Lanes<L> f[4]) const {
-    const Lanes<L> x2m1 = x * x - 1.0, z2 = z * z;
-    f[0] = z * (a * (z2 - 3.0) + b * x2m1);
-    f[1] = three_aq * (z2 - 1.0) + b * (two_p * x * z + q * x2m1);
-    f[2] = slope2 * z + two_bpq * x;
-    f[3] = f3;
+  void operator()(int l, double x, double z, double f[4]) const {
+    const double x2m1 = x * x - 1.0, z2 = z * z;
+    f[0] = z * (a[l] * (z2 - 3.0) + b[l] * x2m1);
+    f[1] = three_aq[l] * (z2 - 1.0) + b[l] * (two_p[l] * x * z + q[l] * x2m1);
+    f[2] = slope2[l] * z + two_bpq[l] * x;
+    f[3] = f3[l];
   }
 };
 
@@ -162,18 +103,37 @@ struct Point {
   double c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2;
 };
 
-// The kernel at L points (the numpy reference's steps, vibrobed.theory.enskog_anisotropic).
+// At one xi: E_k = E_t[t+ t^k (1 + f1)(1 + f2)] = sum_d M_(d+k) C_d, C the coefficients in t of the
+// product.  Gives the part of E_2 even in xi and the part of E_1 odd in xi (f's coefficients of t^0, t^2
+// are odd in xi, those of t^1, t^3 even; a pair xi, -xi sums to twice these).  one: 1, or 0 for the
+// correction (the Gaussian's part of the product dropped).
+inline void parts(const double f[4], const double h[4], const std::array<double, 9>& M, double one,
+                  double& E2_even, double& E1_odd) {
+  const double P0 = f[0] * h[0];
+  const double P1 = f[0] * h[1] + f[1] * h[0];
+  const double P2 = f[0] * h[2] + f[1] * h[1] + f[2] * h[0];
+  const double P3 = f[0] * h[3] + f[1] * h[2] + f[2] * h[1] + f[3] * h[0];
+  const double P4 = f[1] * h[3] + f[2] * h[2] + f[3] * h[1];
+  const double P5 = f[2] * h[3] + f[3] * h[2];
+  const double P6 = f[3] * h[3];
+  E2_even = M[2] * (P0 + one) + M[4] * P2 + M[6] * P4 + M[8] * P6 + M[3] * (f[1] + h[1]) + M[5] * (f[3] + h[3]);
+  E1_odd = M[2] * P1 + M[4] * P3 + M[6] * P5 + M[1] * (f[0] + h[0]) + M[3] * (f[2] + h[2]);
+}
+
+// The kernel at L points (the numpy reference's steps, vibrobed.theory.enskog_anisotropic); the loops
+// over the L lanes are plain scalar code, which the compiler vectorises.
 template <int L>
 void kernel_block(const Point* pt, double e, bool correction_only, double* kx, double* kz) {
   static const HalfLineMoments moments;
   static const HalfRule rule = make_half_rule();
   const auto& M = moments.M;
+  const double one = correction_only ? 0.0 : 1.0;
 
   // In units of each component's sqrt(T) the four velocity components are a standard Gaussian in 4D;
   // G = sd t with t = nhat.u, and u = nhat t + Q xi (Q: the Householder basis normal to nhat):
   // v = nhat + sign(n0) e0, Q's columns e_j - v v_j / (1 + |n0|) (|v|^2 >= 2: no cancellation).
-  double rTx[L], rTz[L], s2[L], sd[L];
-  Lanes<L> n0, n1, n2, n3, v0, inv_den;
+  double rTx[L], rTz[L], s2[L], sd[L], n0[L], n1[L], n2[L], n3[L], v0[L], inv_den[L];
+  double S2[L], Sx[L], Sz[L];
   GradFactor<L> g1, g2;
   for (int l = 0; l < L; ++l) {
     const Point& p = pt[l];
@@ -182,62 +142,47 @@ void kernel_block(const Point* pt, double e, bool correction_only, double* kx, d
     rTz[l] = rT[1];
     s2[l] = std::max(p.c * p.c * (p.Tx1 + p.Tx2) + p.s * p.s * (p.Tz1 + p.Tz2), 1e-300);
     sd[l] = std::sqrt(s2[l]);
-    n0.v[l] = rT[0] * p.c / sd[l];
-    n1.v[l] = rT[1] * p.s / sd[l];
-    n2.v[l] = rT[2] * -p.c / sd[l];
-    n3.v[l] = rT[3] * -p.s / sd[l];
-    v0.v[l] = n0.v[l] + (n0.v[l] >= 0.0 ? 1.0 : -1.0);
-    inv_den.v[l] = 1.0 / (1.0 + std::fabs(n0.v[l]));  // (one division per point, not per xi)
-    g1.set(l, n0.v[l], n1.v[l], p.a1, p.b1);
-    g2.set(l, n2.v[l], n3.v[l], p.a2, p.b2);
+    n0[l] = rT[0] * p.c / sd[l];
+    n1[l] = rT[1] * p.s / sd[l];
+    n2[l] = rT[2] * -p.c / sd[l];
+    n3[l] = rT[3] * -p.s / sd[l];
+    v0[l] = n0[l] + (n0[l] >= 0.0 ? 1.0 : -1.0);
+    inv_den[l] = 1.0 / (1.0 + std::fabs(n0[l]));  // (one division per point, not per xi)
+    g1.set(l, n0[l], n1[l], p.a1, p.b1);
+    g2.set(l, n2[l], n3[l], p.a2, p.b2);
+    // the origin of the rule (r = 0): the odd parts vanish there
+    double f[4], h[4], E1_odd;
+    g1(l, 0.0, 0.0, f);
+    g2(l, 0.0, 0.0, h);
+    parts(f, h, M, one, S2[l], E1_odd);
+    S2[l] *= rule.w0;
+    Sx[l] = Sz[l] = 0.0;
   }
-  const double one = correction_only ? 0.0 : 1.0;  // the Gaussian's part of (1 + f1)(1 + f2)
-
-  // At one xi: E_k = E_t[t+ t^k (1 + f1)(1 + f2)] = sum_d M_(d+k) C_d, C the coefficients in t of the
-  // product.  Gives the part of E_2 even in xi and the part of E_1 odd in xi (f's coefficients of
-  // t^0, t^2 are odd in xi, those of t^1, t^3 even; a pair xi, -xi sums to twice these).
-  auto parts = [&](const Lanes<L>& r0, const Lanes<L>& r1, const Lanes<L>& r2, const Lanes<L>& r3,
-                   Lanes<L>& E2_even, Lanes<L>& E1_odd) {
-    Lanes<L> f[4], h[4];
-    g1(r0, r1, f);
-    g2(r2, r3, h);
-    const Lanes<L> P0 = f[0] * h[0];
-    const Lanes<L> P1 = f[0] * h[1] + f[1] * h[0];
-    const Lanes<L> P2 = f[0] * h[2] + f[1] * h[1] + f[2] * h[0];
-    const Lanes<L> P3 = f[0] * h[3] + f[1] * h[2] + f[2] * h[1] + f[3] * h[0];
-    const Lanes<L> P4 = f[1] * h[3] + f[2] * h[2] + f[3] * h[1];
-    const Lanes<L> P5 = f[2] * h[3] + f[3] * h[2];
-    const Lanes<L> P6 = f[3] * h[3];
-    E2_even = M[2] * (P0 + one) + M[4] * P2 + M[6] * P4 + M[8] * P6 + M[3] * (f[1] + h[1]) + M[5] * (f[3] + h[3]);
-    E1_odd = M[2] * P1 + M[4] * P3 + M[6] * P5 + M[1] * (f[0] + h[0]) + M[3] * (f[2] + h[2]);
-  };
-
   // over xi: S2 = E[t+ t^2 phi], and E[t+ t u phi] = E[r E_1] + nhat E[t+ t^2 phi] for disk 1's components
-  const Lanes<L> zero = Lanes<L>::all(0.0);
-  Lanes<L> S2, E1_odd, Sx = zero, Sz = zero;
-  parts(zero, zero, zero, zero, S2, E1_odd);  // the origin: the odd parts vanish there
-  S2 = rule.w0 * S2;
   for (std::size_t q = 0; q < rule.x.size(); ++q) {
-    const auto& xi = rule.x[q];
-    const Lanes<L> proj = (xi[0] * n1 + xi[1] * n2 + xi[2] * n3) * inv_den;
-    const Lanes<L> r0 = zero - v0 * proj, r1 = xi[0] - n1 * proj;
-    Lanes<L> E2_even;
-    parts(r0, r1, xi[1] - n2 * proj, xi[2] - n3 * proj, E2_even, E1_odd);
-    const double w = rule.w2[q];
-    S2 = S2 + w * E2_even;
-    Sx = Sx + w * (r0 * E1_odd);
-    Sz = Sz + w * (r1 * E1_odd);
+    const double x0 = rule.x[q][0], x1 = rule.x[q][1], x2 = rule.x[q][2], w = rule.w2[q];
+    for (int l = 0; l < L; ++l) {
+      const double proj = (x0 * n1[l] + x1 * n2[l] + x2 * n3[l]) * inv_den[l];
+      const double r0 = 0.0 - v0[l] * proj, r1 = x0 - n1[l] * proj;
+      double f[4], h[4], E2_even, E1_odd;
+      g1(l, r0, r1, f);
+      g2(l, x1 - n2[l] * proj, x2 - n3[l] * proj, h);
+      parts(f, h, M, one, E2_even, E1_odd);
+      S2[l] += w * E2_even;
+      Sx[l] += w * (r0 * E1_odd);
+      Sz[l] += w * (r1 * E1_odd);
+    }
   }
   const double hk = 0.5 * (1.0 + e);  // disk 1's velocity changes by -hk G k; G+ G^j = sd^(j+1) t+ t^j
   for (int l = 0; l < L; ++l) {
     const double c = pt[l].c, s = pt[l].s;
-    const double sx = Sx.v[l] + n0.v[l] * S2.v[l], sz = Sz.v[l] + n1.v[l] * S2.v[l];
-    kx[l] = s2[l] * (-hk * c * rTx[l] * sx + 0.5 * hk * hk * sd[l] * c * c * S2.v[l]);
-    kz[l] = s2[l] * (-hk * s * rTz[l] * sz + 0.5 * hk * hk * sd[l] * s * s * S2.v[l]);
+    const double sx = Sx[l] + n0[l] * S2[l], sz = Sz[l] + n1[l] * S2[l];
+    kx[l] = s2[l] * (-hk * c * rTx[l] * sx + 0.5 * hk * hk * sd[l] * c * c * S2[l]);
+    kz[l] = s2[l] * (-hk * s * rTz[l] * sz + 0.5 * hk * hk * sd[l] * s * s * S2[l]);
   }
 }
 
-constexpr int kLanes = 4;  // points per block of grad_kernel
+constexpr int kLanes = 8;  // points per block of grad_kernel (measured: 0.16 us per point, 0.18 one at a time)
 
 }  // namespace
 

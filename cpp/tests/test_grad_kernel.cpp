@@ -61,7 +61,7 @@ static void test_elastic_collisions_conserve_energy() {
 }
 
 static void test_array_kernel_is_the_point_kernel() {
-  const std::size_t n = 7;  // one full block of four and a partial one
+  const std::size_t n = 11;  // one full block of eight and a partial one
   std::vector<double> c(n), s(n), T(4 * n), g(4 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const double th = -2.0 + 0.6 * i;

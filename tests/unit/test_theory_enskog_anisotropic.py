@@ -237,7 +237,7 @@ def test_the_cpp_grad_kernel_is_the_numpy_reference(correction_only):
     # random angles (and the rows c = 0, s = 0), component ratios up to e^6, Grad coefficients up to ~50,
     # one scalar argument broadcast (stride 0 in the C++ kernel): equal to rounding.  Both carry the
     # rounding error of a value that is a near cancellation of its integrand's signs, so: relative to the
-    # integrand's scale (the reference's integral of |integrand|) measured 5e-16; relative to the value
+    # integrand's scale (the reference's integral of |integrand|) measured 6e-16; relative to the value
     # itself, but not below 1e-3 of that scale, 2.7e-13 (the cancellation amplifies the rounding); where
     # the value is a tenth of the scale or more, 3e-15
     from vibrobed.theory.enskog_anisotropic import grad_kernel
