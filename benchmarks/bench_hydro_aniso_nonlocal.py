@@ -12,7 +12,8 @@ collisions (it imports scipy, builds the floor tables and the nonlocal grids' fi
 that the per-state numbers are steady-state costs.  States: Fig. 2 (N sigma = 3), the McNamara-Luding central set (N = 3.2, e = 0.95) at
 U0 = 0.651, 1.68, 2.31 and its asymmetric sawtooth at U0 = 0.36, the tall eps = 0.03 bed
 (h ~ 1200 sigma).  --collisions nonlocal-grad times Grad's heat-flux velocities in the same
-collisions instead (2-6 s CPU per state).
+collisions instead (0.7-1.4 s CPU per state on 2 cores at load ~3.6; 1.9-4.5 s before its kernel
+was C++).
 """
 
 from __future__ import annotations

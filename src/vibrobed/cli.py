@@ -188,7 +188,7 @@ def _theory_table(table: dict) -> dict:
 @click.option("--collisions", type=click.Choice(HYDRO_COLLISIONS), default=None,
               help="models hydro, hydro-aniso: collisions at one height, or Enskog's between heights (the layered"
                    " dense bottom; seconds per state); hydro-aniso also nonlocal-grad: with Grad's heat-flux velocity"
-                   " distribution (a few seconds) [local]")
+                   " distribution (about a second) [local]")
 @click.option("--config", "config", type=click.Path(exists=True, dir_okay=False),
               help="TOML file: a [theory] table or a simulation config; options override it")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")

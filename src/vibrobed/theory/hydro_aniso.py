@@ -690,7 +690,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
     dP(z) = P_c - n (Z-1)(Tx+3Ty)/4 and both productions the factor R(z), iterated to a fixed point;
     the floor's contact density is then n0 itself, so a floor input's chi0 argument is 1), or
     "nonlocal-grad" (the same, the velocities at each height Grad's heat-flux distribution instead of
-    Gaussian; 2-6 s CPU per state).
+    Gaussian; 0.7-1.4 s CPU per state, benchmarks/bench_hydro_aniso_nonlocal.py).
     """
     from scipy.integrate import solve_bvp
 
