@@ -1,5 +1,5 @@
 // Grad's heat-flux kernel of Enskog's collisions (theory_grad_kernel.hpp): the numpy reference's
-// integrand (vibrobed.theory.enskog_anisotropic._grad_kernel_flat_numpy), one point at a time.
+// integrand (vibrobed.theory.enskog_anisotropic._grad_kernel_flat_numpy), point by point in blocks of lanes.
 #include "vibrobed/theory_grad_kernel.hpp"
 
 #include <algorithm>
