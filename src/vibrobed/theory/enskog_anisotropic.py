@@ -131,7 +131,7 @@ def _gauss_3d_degree7():
 
 
 _XI, _XI_W = _gauss_3d_degree7()
-_BLOCK = 1024  # points per block of the kernel (its temporaries, (4, block, 27), stay in cache)
+_BLOCK = 1024  # points per block of the numpy kernel (its temporaries, (4, block, 27), stay in cache)
 
 
 def _grad_factor(x, z, p, q, a, b):
@@ -144,22 +144,33 @@ def _grad_factor(x, z, p, q, a, b):
             np.broadcast_to(q * (a * q * q + b * p * p), z.shape))
 
 
-def grad_kernel(c, s, T1, T2, g1, g2, e, correction_only: bool = False):
+def grad_kernel(c, s, T1, T2, g1, g2, e, correction_only: bool = False, implementation: str = "c++"):
     """E[G+ d(cx^2/2)], E[G+ d(cz^2/2)] of disk 1 per collision with contact normal k = (c, s) (from
     1 to its partner 2), for independent Grad velocities: disk i Gaussian with (Tx, Tz) = Ti times
     1 + a He3(uz) + b (ux^2 - 1) uz with (a, b) = gi.  All arguments (c and s too) broadcast together.
-    correction_only: the Grad minus the Gaussian value (computed as such, no cancellation)."""
+    correction_only: the Grad minus the Gaussian value (computed as such, no cancellation).
+    implementation: "c++" (vibrobed._engine.grad_kernel, cpp/src/theory_grad_kernel.cpp: ~10x faster)
+    or "numpy" (_grad_kernel_flat_numpy, the reference): the same integrand, equal to rounding."""
+    if implementation not in ("c++", "numpy"):
+        raise ValueError(f"implementation: 'c++' or 'numpy', got {implementation!r}")
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (c, s, *T1, *T2, *g1, *g2)))
     shape = arrays[0].shape
-    flat = [v.reshape(-1) for v in arrays]
+    flat = [v.reshape(-1) for v in arrays]  # (views where they can be: the C++ kernel takes any stride)
+    if implementation == "c++":
+        from vibrobed import _engine
+
+        kx, kz = _engine.grad_kernel(*flat, float(e), bool(correction_only))
+        return kx.reshape(shape), kz.reshape(shape)
     kx, kz = np.empty(flat[0].size), np.empty(flat[0].size)
     for i in range(0, flat[0].size, _BLOCK):
-        kx[i: i + _BLOCK], kz[i: i + _BLOCK] = _grad_kernel_flat(*(v[i: i + _BLOCK] for v in flat), e, correction_only)
+        kx[i: i + _BLOCK], kz[i: i + _BLOCK] = _grad_kernel_flat_numpy(*(v[i: i + _BLOCK] for v in flat), e,
+                                                                       correction_only)
     return kx.reshape(shape), kz.reshape(shape)
 
 
-def _grad_kernel_flat(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correction_only):
-    """grad_kernel on 1D arrays (m,)."""
+def _grad_kernel_flat_numpy(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correction_only):
+    """grad_kernel on 1D arrays (m,), in numpy: the reference of the C++ kernel (which forms the same
+    integrand point by point, summing the rule's points xi and -xi as one: its even and odd parts)."""
     rT = np.sqrt(np.stack([Tx1, Tz1, Tx2, Tz2]))
     s2 = np.maximum(c * c * (Tx1 + Tx2) + s * s * (Tz1 + Tz2), 1e-300)
     sd = np.sqrt(s2)
@@ -191,24 +202,38 @@ def _grad_kernel_flat(c, s, Tx1, Tz1, Tx2, Tz2, a1, b1, a2, b2, e, correction_on
             s2 * (-h * s * rT[1] * Sz + 0.5 * h * h * sd * s * s * S2))
 
 
-def grad_production(pairs: AnisotropicPairs, qx, qy, *, correction_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def grad_production(pairs: AnisotropicPairs, qx, qy, *, correction_only: bool = False,
+                    implementation: str = "c++") -> tuple[np.ndarray, np.ndarray]:
     """(Px, Py) of `pairs` for Grad's heat-flux velocity distribution at each height instead of the
     Gaussian (qx, qy: the kinetic fluxes n<cx^2 cz>/2, n<cz^3>/2 on the pairs' grid; molecular chaos,
     both partners' factors and their product kept).  With qx = qy = 0 it is pairs.production().
     In a uniform bed the terms linear in the fluxes cancel between partners above and below (the
     exchange moves by their square only); across a gradient of density they do not.
-    correction_only: Grad minus Gaussian (computed as such)."""
+    correction_only: Grad minus Gaussian (computed as such).  implementation: "c++" (the rows' weighted
+    sums in C++, vibrobed._engine.grad_production_rows) or "numpy" (grad_kernel's numpy reference on the
+    gathered points); the same sums in the same order."""
     a1, b1 = grad_coefficients(pairs.n, pairs.Tx, pairs.Ty, qx, qy)
     a2, b2 = _shifted(a1, pairs.shift, pairs.dz), _shifted(b1, pairs.shift, pairs.dz)  # the partner's
     # all the pairs' rows at once (each two angles: Grad's factors are even in cx too), where there are partners
-    weight = pairs.n2 * pairs.chi
-    on = (weight != 0.0) & (pairs.n != 0.0)[None, :]
-    row = lambda x: np.broadcast_to(x, weight.shape)[on]  # noqa: E731
-    kx, ky = grad_kernel(row(np.cos(_TH_HALF)[:, None]), row(_SIN), (row(pairs.Tx), row(pairs.Ty)),
-                         (pairs.Tx2[on], pairs.Ty2[on]), (row(a1), row(b1)), (a2[on], b2[on]), pairs.e,
-                         correction_only)
-    Px, Py = np.zeros_like(weight), np.zeros_like(weight)
-    Px[on], Py[on] = weight[on] * kx, weight[on] * ky
-    Px, Py = Px.sum(axis=0), Py.sum(axis=0)
+    weight = pairs.n2 * pairs.chi * (pairs.n != 0.0)[None, :]
+    if implementation == "c++":
+        from vibrobed import _engine
+
+        C = np.ascontiguousarray
+        Px, Py = _engine.grad_production_rows(C(np.cos(_TH_HALF)), C(_SIN[:, 0]), C(pairs.Tx), C(pairs.Ty), C(a1), C(b1),
+                                              C(pairs.Tx2), C(pairs.Ty2), C(a2), C(b2), C(weight), float(pairs.e),
+                                              bool(correction_only))
+    elif implementation == "numpy":
+        on = np.flatnonzero(weight != 0.0)  # (flat indices, row by row: each column's sum runs down the rows)
+        rows, cols = np.divmod(on, weight.shape[1])
+        at = lambda x: x.reshape(-1)[on]  # noqa: E731  (a field on the rows' grid)
+        kx, ky = grad_kernel(np.cos(_TH_HALF)[rows], _SIN[:, 0][rows], (pairs.Tx[cols], pairs.Ty[cols]),
+                             (at(pairs.Tx2), at(pairs.Ty2)), (a1[cols], b1[cols]), (at(a2), at(b2)), pairs.e,
+                             correction_only, implementation)
+        w = at(weight)
+        Px = np.bincount(cols, weights=w * kx, minlength=weight.shape[1])
+        Py = np.bincount(cols, weights=w * ky, minlength=weight.shape[1])
+    else:
+        raise ValueError(f"implementation: 'c++' or 'numpy', got {implementation!r}")
     pre = 2.0 * pairs.sigma * pairs.n * _DTH
     return pre * Px, pre * Py

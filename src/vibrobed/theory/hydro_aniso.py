@@ -299,8 +299,15 @@ DENSE_FLOOR_NU = 0.15
 HOLD = 1.0
 #: Nonlocal collisions: how often a failed step of the fixed point is halved before giving up.
 NONLOCAL_HALVINGS = 4
-#: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields.
+#: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields,
+#: at most NONLOCAL_LOOSE_MAX (the early steps need no fine mesh); once that residual is below
+#: NONLOCAL_FINE_BELOW, the model's rtol: the mesh is refined once instead of at every step of the tail, and
+#: the last step is the fine one (no extra collocation after it).  Measured (bench_hydro_aniso_nonlocal.py,
+#: nonlocal-grad): one collocation fewer in five of its six states, T, h, Cpp, Tx, Ty within 1e-5 (9e-6 at
+#: Fig. 2, the rest below 2e-6) of the loose tail's, itself converged to ~1e-5 (NONLOCAL_TOL_ANISO).
 NONLOCAL_LOOSE = 0.1
+NONLOCAL_LOOSE_MAX = 1e-3
+NONLOCAL_FINE_BELOW = 3e-3
 #: Nonlocal collisions: the fixed point's tolerance (max norm of the change of dP / N g and R).  The
 #: collocation's adaptive mesh (rtol 1e-5) puts a noise floor of ~4e-5 on the fields of a dense bed
 #: (measured, central U0 = 0.651), which model hydro's 1e-5 would chase; T, h and Cpp are converged to
@@ -529,8 +536,9 @@ def _mass_above(n, dz: float, m_top: float):
 def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
     """The profile solved with its own nonlocal corrections: an Anderson-accelerated fixed point on the
     correction fields (as model hydro's), from the local profile `sol`; each step re-collocates from the
-    last profile, to a tolerance NONLOCAL_LOOSE times the last residual (at most 1e-3: the early steps
-    need no fine mesh), rtol at the end.  Returns (profile, number of collocations)."""
+    last profile, to a tolerance NONLOCAL_LOOSE times the last residual (at most NONLOCAL_LOOSE_MAX: the
+    early steps need no fine mesh), rtol once that residual is below NONLOCAL_FINE_BELOW and at the end.
+    Returns (profile, number of collocations)."""
     C = _AnisoNonlocalCorrection
     z, z_ext, x_max = C.grid(pb, sol)
     scale = pb.N * pb.g
@@ -554,7 +562,8 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
         state.update(sol=new, samples=C.samples(pb, new, x_max), v=v, calls=state["calls"] + 1, tol=tol)
 
     def residual(v, relax):
-        solve_with(v, min(max(rtol, NONLOCAL_LOOSE * state["residual"]), 1e-3))
+        loose = min(max(rtol, NONLOCAL_LOOSE * state["residual"]), NONLOCAL_LOOSE_MAX)
+        solve_with(v, rtol if state["residual"] < NONLOCAL_FINE_BELOW else loose)
         fields, state["x_nodes"] = C.fields(pb, state["samples"], z, z_ext, scale, relax)
         f = fields - v
         state["residual"] = float(np.max(np.abs(f)))
@@ -681,7 +690,7 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
     dP(z) = P_c - n (Z-1)(Tx+3Ty)/4 and both productions the factor R(z), iterated to a fixed point;
     the floor's contact density is then n0 itself, so a floor input's chi0 argument is 1), or
     "nonlocal-grad" (the same, the velocities at each height Grad's heat-flux distribution instead of
-    Gaussian; 2-6 s CPU per state).
+    Gaussian; 0.7-1.4 s CPU per state, benchmarks/bench_hydro_aniso_nonlocal.py).
     """
     from scipy.integrate import solve_bvp
 
