@@ -1,7 +1,7 @@
 """The bed as a solution of Enskog's kinetic equation, against the simulation: docs/validation.md,
 section 7 ("Enskog's kinetic equation itself").
 
-    python docs/scripts/enskog_monte_carlo.py [--beds fig2 "central sym U0=0.651" ...] [--disks 20000]
+    python docs/scripts/enskog_monte_carlo.py [--beds fig2 "central sym U0=0.651" ...] [--disks 20000] [--profiles]
         [--duration 300] [--seed 2] [--check]
 
 Is what the hydrodynamic models miss in the dense and the asymmetric beds a failure of Enskog's
@@ -245,7 +245,8 @@ def solve_enskog(N, e, U0, waveform, disks, duration, seed, start=None, thermal_
     return dict(T=0.5 * float(np.mean(cx**2 + cz**2)), Tx=float(np.mean(cx**2)), Ty=float(np.mean(cz**2)),
                 h=float(np.mean(z)), S=tally["floor_energy"] * weight / span, D=tally["pair_loss"] * weight / span,
                 D_disks=-tally["collision_energy"] * weight / span, T_in=0.5 * float(np.mean(w * w)),
-                se_T=float(se[0]), se_h=float(se[1]), snapshots=(z, cx, cz), cpu=time.process_time() - c0)
+                se_T=float(se[0]), se_h=float(se[1]), snapshots=(z, cx, cz), disks_per_sample=N / z.size,
+                cpu=time.process_time() - c0)
 
 
 def simulate(N, e, U0, waveform, duration, seed):
@@ -254,18 +255,41 @@ def simulate(N, e, U0, waveform, duration, seed):
                                 waveform=waveform, seed=seed))
     sim.run(until=200.0, sync=False)
     t0, acc0 = sim.time, sim.accumulators()
-    rows = []
+    rows, profile = [], np.zeros((3, PROFILE_EDGES.size - 1))
     for k in range(1, int(round(duration / 0.1)) + 1):
         sim.run(until=t0 + 0.1 * k, sync=False)
-        v = sim.velocities()
-        rows.append((np.mean(v[:, 0] ** 2), np.mean(v[:, 1] ** 2), np.mean(sim.positions()[:, 1] - 0.5 * SIGMA)))
+        v, z = sim.velocities(), sim.positions()[:, 1] - 0.5 * SIGMA
+        rows.append((np.mean(v[:, 0] ** 2), np.mean(v[:, 1] ** 2), np.mean(z)))
+        profile += binned(z, v[:, 0], v[:, 1])
     acc, span = sim.accumulators(), sim.time - t0
     r = np.array(rows)
     b = r[: len(r) // 10 * 10].reshape(10, -1, 3).mean(axis=1)
     m, se = r.mean(axis=0), b.std(axis=0, ddof=1) / math.sqrt(10.0)
     return dict(Tx=m[0], Ty=m[1], T=0.5 * (m[0] + m[1]), h=m[2], se_T=0.5 * math.hypot(se[0], se[1]), se_h=se[2],
+                profile=profile_of(profile, N / (len(rows) * sim.n_disks)),
                 S=(acc["energy_in_floor"] - acc0["energy_in_floor"]) / span / WIDTH,
                 D=(acc["energy_lost_pairs"] - acc0["energy_lost_pairs"]) / span / WIDTH)
+
+
+PROFILE_EDGES = np.concatenate([[0.0], np.arange(0.05, 20.0 + 1e-9, 0.1)])  # the floor's contact bin apart
+PROFILE_AT = (0.1, 0.5, 1.0, 2.0, 4.0, 8.0)  # (the Monte Carlo has no disk below the floor top A: not z = 0)
+
+
+def binned(z, cx, cz):
+    """Counts and sums of cx^2, cz^2 on PROFILE_EDGES (the heights below 0, a disk on the floor's
+    lowest part, in the first bin)."""
+    z = np.maximum(z, 0.0)
+    return np.stack([np.histogram(z, PROFILE_EDGES, weights=w)[0] for w in (None, cx * cx, cz * cz)])
+
+
+def profile_of(sums, disks_per_sample):
+    """(z, n, Tx, Ty) at PROFILE_AT (the bins holding them) from binned sums; n in disks per unit area
+    (disks_per_sample: the disks per unit width one sample stands for)."""
+    width = np.diff(PROFILE_EDGES)
+    i = np.clip(np.searchsorted(PROFILE_EDGES, PROFILE_AT, side="right") - 1, 0, width.size - 1)
+    count = np.maximum(sums[0][i], 1.0)
+    return [(float(PROFILE_AT[j]), float(sums[0][k] * disks_per_sample / width[k]), float(sums[1][k] / count[j]),
+             float(sums[2][k] / count[j])) for j, k in enumerate(i)]
 
 
 def cpp(D, T, N, e):
@@ -325,6 +349,13 @@ def equilibrium_check(disks, duration, seed, N=0.5, T0=4.0):
         + f"; h {np.mean(zs):.4f} against {np.trapezoid(grid * n_eq, grid) / N:.4f}")
 
 
+def model_profile(th, z):
+    """n, Tx, Ty of a hydro-aniso solution at z (nan without one)."""
+    if th is None:
+        return (math.nan,) * 3
+    return float(th.density(z)), float(th.temperature_x(z)), float(th.temperature_y(z))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--beds", nargs="+", default=["fig2", "central sym U0=0.92", "central sym U0=0.651",
@@ -334,6 +365,7 @@ def main(argv=None):
     ap.add_argument("--md-duration", type=float, default=3000.0)
     ap.add_argument("--seed", type=int, default=2)
     ap.add_argument("--check", action="store_true", help="only the elastic equilibrium check")
+    ap.add_argument("--profiles", action="store_true", help="also n, Tx, Ty of the floor layer and above")
     args = ap.parse_args(argv)
     if args.check:
         equilibrium_check(args.disks, args.duration, args.seed)
@@ -352,6 +384,7 @@ def main(argv=None):
             model["T_at_S"] = solve(N, G, e, U0, drive=wave, model="hydro-aniso", collisions="nonlocal-grad",
                                     floor_input=lambda Ty, n0, chi0, S=md["S"]: S).T
         except HydroError:
+            th = None
             model = dict.fromkeys(("T", "h", "Tx", "Ty", "S", "Cpp", "T_at_S"), math.nan)
 
         def dev(sim, other):
@@ -364,6 +397,13 @@ def main(argv=None):
               f"{md['Tx']:.4g} / {mc['Tx']:.4g} / {model['Tx']:.4g} | {md['Ty']:.4g} / {mc['Ty']:.4g} / {model['Ty']:.4g} | "
               f"{md['S']:.4g} / {mc['S']:.4g} / {model['S']:.4g} | {md_cpp:.4g} / {mc_cpp:.4g} / {model['Cpp']:.4g} | "
               f"{model['T_at_S']:.4g} ({dev(md['T'], model['T_at_S'])}) | {mc['T_in']:.4g} | {mc['cpu']:.0f} |", flush=True)
+        if args.profiles:
+            zs, cx, cz = mc["snapshots"]
+            mc_profile = profile_of(binned(zs, cx, cz), mc["disks_per_sample"])
+            print(f"  {bed}: n, Tx, Ty (sim / MC" + (" / model" if th is not None else "") + ") at z = " + "; ".join(
+                f"{a[0]:g}: " + ", ".join(f"{a[q]:.4g} / {b[q]:.4g}" + (f" / {m:.4g}" if th is not None else "")
+                                           for q, m in zip((1, 2, 3), model_profile(th, a[0])))
+                for a, b in zip(md["profile"], mc_profile)), flush=True)
 
 
 if __name__ == "__main__":
