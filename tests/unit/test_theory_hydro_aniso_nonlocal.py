@@ -18,6 +18,7 @@ import pytest
 
 from vibrobed.theory import TheoryInputError, solve
 from vibrobed.theory.enskog_nonlocal import Pairs
+from vibrobed.theory.hydro import HydroError
 from vibrobed.theory.hydro_aniso import _AnisoProblem
 
 FIG2 = dict(N=3.0, g=1.0, e=0.9055035818640249, U0=1.0)  # the dense bed of Fig. 2 (nu0 ~ 0.4 nonlocal)
@@ -188,3 +189,28 @@ def test_grad_option_errors():
         solve(**FIG2, model="hydro-aniso", collisions="nonlocal-grad", closure="ideal")
     with pytest.raises(TheoryInputError, match="collisions"):  # the isotropic model has no component fluxes
         solve(**FIG2, model="hydro", collisions="nonlocal-grad")
+
+
+def test_a_failed_nonlocal_stage_is_a_clear_error_naming_it(monkeypatch):
+    """Where the fixed point's collocation fails (the densest central beds: U0 <= 0.43), the error names
+    the stage and why, not the local model's 'too cold/heavy' (forced here: the real failure takes ~20 s)."""
+    import scipy.integrate
+
+    from vibrobed.theory import hydro_aniso
+
+    real_bvp, real_fixed_point, inside = scipy.integrate.solve_bvp, hydro_aniso._nonlocal_fixed_point, []
+
+    def failing_bvp(*args, **kwargs):
+        out = real_bvp(*args, **kwargs)
+        if inside:
+            out.success, out.message = False, "The maximum number of mesh nodes is exceeded."
+        return out
+
+    def fixed_point(*args, **kwargs):
+        inside.append(True)
+        return real_fixed_point(*args, **kwargs)
+
+    monkeypatch.setattr(scipy.integrate, "solve_bvp", failing_bvp)
+    monkeypatch.setattr(hydro_aniso, "_nonlocal_fixed_point", fixed_point)
+    with pytest.raises(HydroError, match="the nonlocal collision terms.*too dense for Enskog's collisions between"):
+        solve(**FIG2, model="hydro-aniso", collisions="nonlocal")

@@ -297,6 +297,8 @@ class _AnisoProblem:
 DENSE_FLOOR_NU = 0.15
 #: Decay rate (per unit ln m) of a violation of Pzz = g m in the collocated solution.
 HOLD = 1.0
+#: The collocation stage of the nonlocal fixed point (named in its errors).
+NONLOCAL_STAGE = "the nonlocal collision terms"
 #: Nonlocal collisions: how often a failed step of the fixed point is halved before giving up.
 NONLOCAL_HALVINGS = 4
 #: Nonlocal collisions: each step's collocation tolerance, in units of the last residual of the fields,
@@ -552,7 +554,7 @@ def _nonlocal_fixed_point(pb: _AnisoProblem, sol, collocate, rtol: float):
         changes the floor pressure by a third in a dense bed), reach v in halves from the last v."""
         pb.corr = C.of_vector(z, v, scale, state["x_nodes"], p_scale)
         try:
-            new = collocate(state["sol"].x, state["sol"].y, "the nonlocal collision terms", tol)
+            new = collocate(state["sol"].x, state["sol"].y, NONLOCAL_STAGE, tol)
         except HydroError:
             if depth >= NONLOCAL_HALVINGS:
                 raise
@@ -774,9 +776,12 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
             except ArithmeticError as err:  # a trial step overflowed (e.g. exp of a runaway ln T): no profile
                 out = type("Failed", (), {"success": False, "message": f"{type(err).__name__} in a Newton step"})()
         if not out.success:
+            why = (" the floor layer is too dense for Enskog's collisions between heights (the densest beds are"
+                   " beyond Enskog's kinetic equation itself: docs/validation.md, section 7)"
+                   if stage == NONLOCAL_STAGE else
+                   f" the bed may be too cold/heavy for closure {closure!r} (as in model 'hydro'), or too rarefied")
             raise HydroError(f"model 'hydro-aniso': no steady profile found for N = {N:g}, g = {g:g}, e = {e:g},"
-                             f" U0 = {U0:g} ({stage}: {out.message}); the bed may be too cold/heavy for closure"
-                             f" {closure!r} (as in model 'hydro'), or too rarefied")
+                             f" U0 = {U0:g} ({stage}: {out.message});{why}")
         return out
 
     # 1. the bed below the Knudsen point, from the leading order; 2. (Navier-Stokes top) continued to m_top.
