@@ -63,7 +63,7 @@ from vibrobed.theory.hydro import HydroError  # noqa: E402
 
 G, SIGMA, A, WIDTH = 1.0, 1.0, 0.01, 100.0
 DZ = 0.05  # height bins of the partner pools
-H_WINDOW = 0.25  # the largest height change of one thinning window
+H_WINDOW = ftp.H_WINDOW  # the largest height change of one thinning window (ftp.flight_window)
 SNAP = 0.05  # snapshot spacing of the population
 BLOCK = 2.0  # time units between updates of the partners
 MEMORY = 3  # blocks of snapshots in the partners
@@ -131,17 +131,11 @@ def run_block(state, partners, e, floor, t_end, rng, tally):
     snaps = []
     while active.size:
         za, vxa, vza, ta = z[active], vx[active], vz[active], t[active]
-        t_floor = (vza + np.sqrt(vza * vza + 2.0 * G * np.maximum(za - A, 0.0))) / G
-        t_window = 2.0 * H_WINDOW / (np.abs(vza) + np.sqrt(vza * vza + 2.0 * G * H_WINDOW))
-        tau = np.minimum(np.minimum(t_floor, t_window), np.maximum(t_end - ta, 0.0))
+        t_floor, tau, v_max = ftp.flight_window(za, vxa, vza, ta, t_end)
         i = partners.bin(za)
         n_max, chi_max, c2_max = partners.n_max[i], partners.chi_max[i], partners.c2_max[i]
-        v_max = np.sqrt(vxa * vxa + (np.abs(vza) + G * tau) ** 2)
         lam = SIGMA * n_max * chi_max * (2.0 * v_max + TWO_PI * c2_max)
-        with np.errstate(divide="ignore"):
-            s = np.where(lam > 0.0, rng.exponential(1.0, za.size) / np.where(lam > 0, lam, 1.0), np.inf)
-        prop = s < tau
-        step = np.where(prop, s, tau)
+        prop, step = ftp.propose(lam, tau, rng)
         k = np.floor(ta / SNAP + 1e-12).astype(np.int64) + 1  # snapshots in (ta, ta + step]: ballistic
         while True:
             due = k * SNAP <= ta + step + 1e-15

@@ -161,6 +161,24 @@ def _normal_speed(alpha, rng):
     return out
 
 
+def flight_window(z, vx, vz, t, t_end):
+    """Per disk: the time to the floor, the thinning window (the height changes by at most H_WINDOW;
+    it ends at the floor or at t_end) and the largest speed within it."""
+    t_floor = (vz + np.sqrt(vz * vz + 2.0 * G * np.maximum(z - A, 0.0))) / G
+    t_window = 2.0 * H_WINDOW / (np.abs(vz) + np.sqrt(vz * vz + 2.0 * G * H_WINDOW))
+    tau = np.minimum(np.minimum(t_floor, t_window), np.maximum(t_end - t, 0.0))
+    return t_floor, tau, np.sqrt(vx * vx + (np.abs(vz) + G * tau) ** 2)
+
+
+def propose(lam, tau, rng):
+    """The next proposal of a Poisson process of rate lam within each window tau: (whether there is
+    one, the time step to it or to the window's end)."""
+    with np.errstate(divide="ignore"):
+        s = np.where(lam > 0.0, rng.exponential(1.0, lam.size) / np.where(lam > 0, lam, 1.0), np.inf)
+    prop = s < tau
+    return prop, np.where(prop, s, tau)
+
+
 def test_particles(bg, e, mapping, z_init, vx_init, vz_init, rng, t_run=T_RUN, t_burn=T_BURN):
     """Run the test disks; returns a dict: w, w' and time of each arrival after the burn-in, and per
     height bin (edges) the collisions, the time spent (sum of 1/Lambda over proposals) and its cx^2,
@@ -182,17 +200,11 @@ def test_particles(bg, e, mapping, z_init, vx_init, vz_init, rng, t_run=T_RUN, t
         if free.any():
             ta[free] += 2.0 * vza[free] / G
             vza = np.where(free, -vza, vza)
-        t_floor = (vza + np.sqrt(vza * vza + 2.0 * G * np.maximum(za - A, 0.0))) / G
-        t_window = 2.0 * H_WINDOW / (np.abs(vza) + np.sqrt(vza * vza + 2.0 * G * H_WINDOW))
-        tau = np.minimum(np.minimum(t_floor, t_window), np.maximum(t_run - ta, 0.0))
+        t_floor, tau, v_max = flight_window(za, vxa, vza, ta, t_run)
         i = bg.node(za)
         n_max, chi_max, s_max = bg.n_max[i], bg.chi_max[i], bg.s_max[i]
-        v_max = np.sqrt(vxa * vxa + (np.abs(vza) + G * tau) ** 2)
         lam = SIGMA * n_max * chi_max * (2.0 * v_max + SQRT2PI * s_max)
-        with np.errstate(divide="ignore"):
-            s = np.where(lam > 0.0, rng.exponential(1.0, za.size) / np.where(lam > 0, lam, 1.0), np.inf)
-        prop = s < tau
-        step = np.where(prop, s, tau)
+        prop, step = propose(lam, tau, rng)
         za = za + vza * step - 0.5 * G * step * step
         vza = vza - G * step
         ta = ta + step
