@@ -145,11 +145,7 @@ def run_block(state, partners, e, floor, t_end, rng, tally):
             dt = k[d] * SNAP - ta[d]
             snaps.append((za[d] + vza[d] * dt - 0.5 * G * dt * dt, vxa[d], vza[d] - G * dt))
             k = np.where(due, k + 1, k)
-        za = za + vza * step - 0.5 * G * step * step
-        vza = vza - G * step
-        ta = ta + step
-        at_floor = ~prop & (tau == t_floor)
-        za = np.where(at_floor, A, np.maximum(za, A))
+        za, vza, ta, at_floor = ftp.fly(za, vza, ta, step, prop, tau, t_floor)
         if prop.any():
             p = np.flatnonzero(prop)
             zp, cx, cz, vm, cm = za[p], vxa[p], vza[p], v_max[p], c2_max[p]

@@ -179,6 +179,14 @@ def propose(lam, tau, rng):
     return prop, np.where(prop, s, tau)
 
 
+def fly(z, vz, t, step, prop, tau, t_floor):
+    """Ballistic flight over `step`: (z, vz, t, at_floor), at_floor where the window ended at the floor
+    (the disk then sits at the floor's top, z = A)."""
+    z = z + vz * step - 0.5 * G * step * step
+    at_floor = ~prop & (tau == t_floor)
+    return np.where(at_floor, A, np.maximum(z, A)), vz - G * step, t + step, at_floor
+
+
 def test_particles(bg, e, mapping, z_init, vx_init, vz_init, rng, t_run=T_RUN, t_burn=T_BURN):
     """Run the test disks; returns a dict: w, w' and time of each arrival after the burn-in, and per
     height bin (edges) the collisions, the time spent (sum of 1/Lambda over proposals) and its cx^2,
@@ -205,11 +213,7 @@ def test_particles(bg, e, mapping, z_init, vx_init, vz_init, rng, t_run=T_RUN, t
         n_max, chi_max, s_max = bg.n_max[i], bg.chi_max[i], bg.s_max[i]
         lam = SIGMA * n_max * chi_max * (2.0 * v_max + SQRT2PI * s_max)
         prop, step = propose(lam, tau, rng)
-        za = za + vza * step - 0.5 * G * step * step
-        vza = vza - G * step
-        ta = ta + step
-        floor = ~prop & (tau == t_floor)
-        za = np.where(floor, A, np.maximum(za, A))
+        za, vza, ta, floor = fly(za, vza, ta, step, prop, tau, t_floor)
         if prop.any():
             p = np.flatnonzero(prop)
             proposals += p.size
