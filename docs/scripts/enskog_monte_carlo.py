@@ -24,14 +24,16 @@ in which the height changes by at most H_WINDOW is sigma n_max chi_max (2 v_max 
 from its bin, acceptance n chi (g)+ / (n_max chi_max (v_max cos(th - phi)+ + c2_max)).  Only the test
 disk changes in a collision (the partner is a sample), so energy is conserved on average only: the
 mean temperature wanders by ~1 % over a few relaxation times at 20000 disks, and the results carry
-batch errors.  Start: the profile of hydro-aniso (nonlocal-grad, else its local form), Gaussian.
+batch errors.  Start: the profile of hydro-aniso (nonlocal-grad, else its local form), Gaussian.  In
+the dense beds the Monte Carlo relaxes slowly from there (T over hundreds of time units, against ~5
+for its energy balance; not understood): run them 600-800 time units (docs/validation.md).
 
 The simulation: the same bed (N = disks / width on width 100, A = 0.01), 200 time units of
 relaxation, then `--md-duration` with snapshots every 0.1 (ten batches); S and D from the engine's
 energy accumulators.  Columns: T, Tx, Ty, h, S, Cpp of both (batch s.e.; Cpp of the Monte Carlo from
 the pairs' loss (1 - e^2) g^2 / 4 of its collisions, half per disk), and those of hydro-aniso with
 collisions="nonlocal-grad", as sim/model - 1 in %, and that model's T when it is fed the simulated
-input S (floor_input a constant): what is then left is its dissipation.
+input S (floor_input a constant): what is then left is its error at a given input.
 
 --check: an elastic bed (N = 0.5) on a thermal floor at T0 = 4, which re-emits each disk's vertical
 speed from the half-Maxwellian flux at T0: the equilibrium of Enskog's equation is then Maxwellian
