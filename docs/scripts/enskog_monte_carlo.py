@@ -31,7 +31,9 @@ for its energy balance; not understood): run them 600-800 time units (docs/valid
 The simulation: the same bed (N = disks / width on width 100, A = 0.01), 200 time units of
 relaxation, then `--md-duration` with snapshots every 0.1 (ten batches); S and D from the engine's
 energy accumulators.  Columns: T, Tx, Ty, h, S, Cpp of both (batch s.e.; Cpp of the Monte Carlo from
-the pairs' loss (1 - e^2) g^2 / 4 of its collisions, half per disk), and those of hydro-aniso with
+the pairs' loss (1 - e^2) g^2 / 4 of its collisions, half per disk; its floor's impulse over N g, 1 in
+a steady state of the true dynamics, where the pairs' forces cancel: the partners being samples, the
+Monte Carlo conserves momentum on average only), and those of hydro-aniso with
 collisions="nonlocal-grad", as sim/model - 1 in %, and that model's T when it is fed the simulated
 input S (floor_input a constant): what is then left is its error at a given input.
 
@@ -177,6 +179,7 @@ def run_block(state, partners, e, floor, t_end, rng, tally):
             wp = floor(w)
             vza[f] = wp
             tally["floor_energy"] += 0.5 * float(np.sum(wp * wp - w * w))
+            tally["floor_impulse"] += float(np.sum(w + wp))
             tally["w_in"].append(w)
         z[active], vx[active], vz[active], t[active] = za, vxa, vza, ta
         active = active[ta < t_end]
@@ -212,16 +215,17 @@ def solve_enskog(N, e, U0, waveform, disks, duration, seed, start=None, thermal_
     pools = [(state[0].copy(), vx.copy(), vz.copy(), 1)]
     blocks = int(round(duration / BLOCK))
     burn = int(round(BURN_FRACTION * blocks))
-    tally = {"collision_energy": 0.0, "pair_loss": 0.0, "floor_energy": 0.0, "w_in": []}
+    keys = ("collision_energy", "pair_loss", "floor_energy", "floor_impulse")
+    tally = dict.fromkeys(keys, 0.0) | {"w_in": []}
     kept, per_block = [], []
     for blk in range(blocks):
         zs, cxs, czs = (np.concatenate([p[j] for p in pools]) for j in range(3))
         partners = Partners(zs, cxs, czs, weight / sum(p[3] for p in pools))
-        block_tally = {"collision_energy": 0.0, "pair_loss": 0.0, "floor_energy": 0.0, "w_in": []}
+        block_tally = dict.fromkeys(keys, 0.0) | {"w_in": []}
         snap = run_block(state, partners, e, floor, (blk + 1) * BLOCK, rng, block_tally)
         pools = (pools + [(*snap, int(round(BLOCK / SNAP)))])[-MEMORY:]
         if blk >= burn:
-            for key in ("collision_energy", "pair_loss", "floor_energy"):
+            for key in keys:
                 tally[key] += block_tally[key]
             tally["w_in"] += block_tally["w_in"]
             kept.append(snap)
@@ -237,6 +241,7 @@ def solve_enskog(N, e, U0, waveform, disks, duration, seed, start=None, thermal_
     return dict(T=0.5 * float(np.mean(cx**2 + cz**2)), Tx=float(np.mean(cx**2)), Ty=float(np.mean(cz**2)),
                 h=float(np.mean(z)), S=tally["floor_energy"] * weight / span, D=tally["pair_loss"] * weight / span,
                 D_disks=-tally["collision_energy"] * weight / span, T_in=0.5 * float(np.mean(w * w)),
+                weight_on_floor=tally["floor_impulse"] * weight / span / (N * G),
                 se_T=float(se[0]), se_h=float(se[1]), snapshots=(z, cx, cz), disks_per_sample=N / z.size,
                 cpu=time.process_time() - c0)
 
@@ -363,8 +368,8 @@ def main(argv=None):
         equilibrium_check(args.disks, args.duration, args.seed)
         return
     print("| bed | T sim | T Enskog MC | T hydro-aniso nonlocal-grad | h sim | h Enskog MC | h model | Tx sim / MC / model "
-          "| Ty sim / MC / model | S sim / MC / model | Cpp sim / MC / model | T model fed S sim | T_in MC | CPU-s MC |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| Ty sim / MC / model | S sim / MC / model | Cpp sim / MC / model | T model fed S sim | T_in MC | weight on the floor MC | CPU-s MC |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for bed in args.beds:
         N, e, U0, wave = BEDS[bed]
         md = simulate(N, e, U0, wave, args.md_duration, args.seed)
@@ -388,7 +393,8 @@ def main(argv=None):
               f"{mc['h']:.4g} ({dev(md['h'], mc['h'])}) | {model['h']:.4g} ({dev(md['h'], model['h'])}) | "
               f"{md['Tx']:.4g} / {mc['Tx']:.4g} / {model['Tx']:.4g} | {md['Ty']:.4g} / {mc['Ty']:.4g} / {model['Ty']:.4g} | "
               f"{md['S']:.4g} / {mc['S']:.4g} / {model['S']:.4g} | {md_cpp:.4g} / {mc_cpp:.4g} / {model['Cpp']:.4g} | "
-              f"{model['T_at_S']:.4g} ({dev(md['T'], model['T_at_S'])}) | {mc['T_in']:.4g} | {mc['cpu']:.0f} |", flush=True)
+              f"{model['T_at_S']:.4g} ({dev(md['T'], model['T_at_S'])}) | {mc['T_in']:.4g} | {mc['weight_on_floor']:.4f} | "
+              f"{mc['cpu']:.0f} |", flush=True)
         if args.profiles:
             zs, cx, cz = mc["snapshots"]
             mc_profile = profile_of(binned(zs, cx, cz), mc["disks_per_sample"])
