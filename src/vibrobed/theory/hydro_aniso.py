@@ -776,8 +776,8 @@ def solve_hydro_aniso(N, g, e, U0=None, *, sigma=1.0, drive="symmetric-sawtooth"
             except ArithmeticError as err:  # a trial step overflowed (e.g. exp of a runaway ln T): no profile
                 out = type("Failed", (), {"success": False, "message": f"{type(err).__name__} in a Newton step"})()
         if not out.success:
-            why = (" the floor layer is too dense for Enskog's collisions between heights (the densest beds are"
-                   " beyond Enskog's kinetic equation itself: docs/validation.md, section 7)"
+            why = (" the floor layer is too dense for Enskog's collisions between heights (as in the densest"
+                   " central beds, U0 <= 0.43: docs/validation.md, section 7)"
                    if stage == NONLOCAL_STAGE else
                    f" the bed may be too cold/heavy for closure {closure!r} (as in model 'hydro'), or too rarefied")
             raise HydroError(f"model 'hydro-aniso': no steady profile found for N = {N:g}, g = {g:g}, e = {e:g},"
