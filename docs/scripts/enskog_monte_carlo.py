@@ -61,8 +61,7 @@ from bed_helpers import bed_config  # noqa: E402
 
 from vibrobed.simulation import Simulation  # noqa: E402
 from vibrobed.theory import solve  # noqa: E402
-from vibrobed.theory.closures import get_closure  # noqa: E402
-from vibrobed.theory.enskog_nonlocal import CHI_NU_CAP, Pairs, smoothed_density  # noqa: E402
+from vibrobed.theory.enskog_nonlocal import Pairs, contact_value  # noqa: E402
 from vibrobed.theory.hydro import HydroError  # noqa: E402
 
 G, SIGMA, A, WIDTH = 1.0, 1.0, 0.01, 100.0
@@ -94,20 +93,14 @@ class Partners:
         self.start = np.concatenate([[0], np.cumsum(self.count)[:-1]])
         self.zc = (np.arange(nb) + 0.5) * DZ
         self.n = self.count * disks_per_sample / DZ  # disks per unit area
-        nu_bar = np.clip(smoothed_density(self.zc, self.n, SIGMA) * math.pi * SIGMA**2 / 4.0, 0.0, CHI_NU_CAP)
-        self.chi = get_closure(closure).g0(nu_bar)
+        self.chi = contact_value(self.zc, self.n, SIGMA, closure)
         fastest = np.zeros(nb)
         np.maximum.at(fastest, b[order], np.hypot(self.cx, self.cz))
         margin = H_WINDOW + 2.0 * DZ
-        self.n_max = self._running_max(self.n, SIGMA + margin)
-        self.chi_max = self._running_max(self.chi, 0.5 * SIGMA + margin)
-        self.c2_max = self._running_max(fastest, SIGMA + margin)
-
-    @staticmethod
-    def _running_max(a, reach):
-        k = int(math.ceil(reach / DZ))
-        padded = np.concatenate([np.full(k, a[0]), a, np.zeros(k)])
-        return np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * k + 1), axis=1)
+        # (nothing above the population: zero there)
+        self.n_max = ftp.running_max(self.n, SIGMA + margin, DZ, above=0.0)
+        self.chi_max = ftp.running_max(self.chi, 0.5 * SIGMA + margin, DZ, above=0.0)
+        self.c2_max = ftp.running_max(fastest, SIGMA + margin, DZ, above=0.0)
 
     def bin(self, z):
         return np.clip((np.maximum(z, 0.0) / DZ).astype(np.intp), 0, self.n.size - 1)

@@ -67,8 +67,7 @@ import floor_layer  # noqa: E402
 
 from vibrobed.analysis.floor_streams import FloorApproaches  # noqa: E402
 from vibrobed.theory import floor_input  # noqa: E402
-from vibrobed.theory.closures import get_closure  # noqa: E402
-from vibrobed.theory.enskog_nonlocal import CHI_NU_CAP, smoothed_density  # noqa: E402
+from vibrobed.theory.enskog_nonlocal import contact_value  # noqa: E402
 
 G, SIGMA, A = floor_layer.G, 1.0, 0.01
 H_WINDOW = 0.25  # the largest height change of one thinning window
@@ -80,25 +79,27 @@ PROFILE_AT = (0.5, 2.0, 4.0)
 SQRT2PI = math.sqrt(2.0 * math.pi)
 
 
+def running_max(a, reach, dz, above=None):
+    """The largest value of a within `reach` of each node of its uniform grid (step dz): the thinning's
+    majorants.  Below the grid a[0] continues; above it `above` (None: a[-1])."""
+    k = int(math.ceil(reach / dz))
+    top = a[-1] if above is None else above
+    padded = np.concatenate([np.full(k, a[0]), a, np.full(k, top)])
+    return np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * k + 1), axis=1)
+
+
 class Background:
     """n, Tx, Ty, chi_m on the grid z_i = z0 + i dz (z0 > 0), with the thinning's majorant tables."""
 
     def __init__(self, z, n, Tx, Ty, closure="paper"):
         self.z, self.n, self.Tx, self.Ty = (np.asarray(a, dtype=float) for a in (z, n, Tx, Ty))
         self.z0, self.dz = float(self.z[0]), float(self.z[1] - self.z[0])
-        c = get_closure(closure)
-        nu_bar = np.clip(smoothed_density(self.z, self.n, SIGMA) * math.pi * SIGMA**2 / 4.0, 0.0, CHI_NU_CAP)
-        self.chi = c.g0(nu_bar)
+        self.chi = contact_value(self.z, self.n, SIGMA, closure)
         s = np.sqrt(np.maximum(np.maximum(self.Tx, self.Ty), 0.0))
         margin = H_WINDOW + 2.0 * self.dz  # interpolation between nodes and the nearest-node lookup
-        self.n_max = self._running_max(self.n, SIGMA + margin)
-        self.chi_max = self._running_max(self.chi, 0.5 * SIGMA + margin)
-        self.s_max = self._running_max(s, SIGMA + margin)
-
-    def _running_max(self, a, reach):
-        k = int(math.ceil(reach / self.dz))
-        padded = np.concatenate([np.full(k, a[0]), a, np.full(k, a[-1])])
-        return np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * k + 1), axis=1)
+        self.n_max = running_max(self.n, SIGMA + margin, self.dz)
+        self.chi_max = running_max(self.chi, 0.5 * SIGMA + margin, self.dz)
+        self.s_max = running_max(s, SIGMA + margin, self.dz)
 
     def node(self, z):
         return np.clip(np.rint((z - self.z0) / self.dz).astype(np.intp), 0, self.z.size - 1)

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from .closures import get_closure
-from .enskog_nonlocal import _DTH, _TH_HALF, CHI_NU_CAP, _check_grid, _shifted, smoothed_density
+from .enskog_nonlocal import _DTH, _TH_HALF, _check_grid, _shifted, contact_value
 
 # Every distribution here is even in cx, so the integrands depend on the angle through sin(theta) and
 # cos(theta)^2 alone: the rows are enskog_nonlocal's distinct sines, each standing for theta and pi - theta.
@@ -57,8 +57,7 @@ class AnisotropicPairs:
         self.z, self.dz, self.n, self.Tx, self.Ty = z, dz, n, Tx, Ty
         self.sigma, self.e = float(sigma), float(e)
         self.transfers_momentum = not c.ideal_gas_eos  # closure `ideal`: no collisional pressure
-        nu_bar = np.clip(smoothed_density(z, n, sigma) * math.pi * sigma**2 / 4.0, 0.0, CHI_NU_CAP)
-        chi_z = c.g0(nu_bar) if not c.ideal_gas_eos else np.ones_like(z)
+        chi_z = contact_value(z, n, sigma, c)
         self.shift = shift = sigma * _SIN[:, 0]  # the partner's height above the disk, per row
         self.n2 = _shifted(n, shift, dz, outside=0.0)  # none below the floor or above the grid
         self.chi = _shifted(chi_z, 0.5 * shift, dz)

@@ -60,6 +60,15 @@ def _check_grid(z, *arrays):
     return z, float(dz.mean()), out
 
 
+def contact_value(z, n, sigma=1.0, closure="paper") -> np.ndarray:
+    """chi at each height: the closure's g0 at the centre density smoothed over a disk (as an area
+    fraction, capped at CHI_NU_CAP); 1 for closure `ideal` (collisions at the dilute rate)."""
+    c = get_closure(closure)
+    if c.ideal_gas_eos:
+        return np.ones_like(np.asarray(z, dtype=float))
+    return c.g0(np.clip(smoothed_density(z, n, sigma) * math.pi * sigma**2 / 4.0, 0.0, CHI_NU_CAP))
+
+
 def smoothed_density(z, n, sigma=1.0):
     """The centre density averaged over a disk of diameter sigma (chord-length weights)."""
     z, dz, (n,) = _check_grid(z, n)
@@ -110,8 +119,7 @@ class Pairs:
         # `ideal` is the ideal-gas law Z = 1: collisions at the dilute rate (chi = 1) but no
         # collisional momentum transfer, so no force and no collisional pressure
         self.transfers_momentum = not c.ideal_gas_eos
-        nu_bar = np.clip(smoothed_density(z, n, sigma) * math.pi * sigma**2 / 4.0, 0.0, CHI_NU_CAP)
-        chi_z = c.g0(nu_bar) if not c.ideal_gas_eos else np.ones_like(z)
+        chi_z = contact_value(z, n, sigma, c)
         self.chi_local = c.g0(np.clip(n * math.pi * sigma**2 / 4.0, 0.0, CHI_NU_CAP)) if not c.ideal_gas_eos \
             else np.ones_like(z)
         shift = self.sigma * _SIN_HALF

@@ -202,7 +202,10 @@ FOLLOWED = WAVEFORMS + ("asymmetric-sawtooth",)
 
 
 def _period(waveform: str, U0: float, A: float) -> float:
-    return {"symmetric-sawtooth": 4.0 * A / U0, "asymmetric-sawtooth": 2.0 * A / U0}.get(waveform, 2.0 * math.pi * A / U0)
+    """One period of the floor's motion: the engine's (follow mirrors its kinematics)."""
+    from vibrobed import _engine
+
+    return _engine.FloorMotion(waveform, U0, A).period()
 
 
 def _exit_time(z, u, g, A):
