@@ -22,11 +22,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "validation"))
-from bed_helpers import bed_config  # noqa: E402
+from bed_helpers import relaxed_bed  # noqa: E402
 
 from vibrobed.analysis import engine_counters  # noqa: E402
 from vibrobed.analysis.exchange import gaussian_enskog_production, measure_component_balance  # noqa: E402
-from vibrobed.simulation import Simulation  # noqa: E402
 
 FIG2_E = 0.9055035818640249
 BEDS = {  # name: (disks, e, U0, waveform); Fig. 1 is the dilute contrast (bins of sigma/4: h ~ 100 sigma)
@@ -42,8 +41,7 @@ WIDTH, LAYER = 100.0, 1.0
 
 def measure(name, duration, seed):
     n_disks, e, U0, wave = BEDS[name]
-    sim = Simulation(bed_config(n_disks, WIDTH, e, U0, 0.01, tc=1e-5, T_init=U0 * U0 * 3.0, waveform=wave, seed=seed))
-    sim.run(until=200.0, sync=False)
+    sim = relaxed_bed(n_disks, WIDTH, e, U0, wave, seed)
     start = engine_counters(sim.counters(), sim.accumulators(), drag=False)
     bal = measure_component_balance(sim, duration, dz=0.25 if name == "fig1" else 0.025)
     end = engine_counters(sim.counters(), sim.accumulators(), drag=False)

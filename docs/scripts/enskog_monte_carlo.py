@@ -57,9 +57,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "validation"))
 import floor_test_particle as ftp  # noqa: E402
-from bed_helpers import bed_config  # noqa: E402
+from bed_helpers import relaxed_bed  # noqa: E402
 
-from vibrobed.simulation import Simulation  # noqa: E402
 from vibrobed.theory import solve  # noqa: E402
 from vibrobed.theory.enskog_nonlocal import Pairs, contact_value  # noqa: E402
 from vibrobed.theory.hydro import HydroError  # noqa: E402
@@ -241,9 +240,7 @@ def solve_enskog(N, e, U0, waveform, disks, duration, seed, start=None, thermal_
 
 def simulate(N, e, U0, waveform, duration, seed):
     """The event-driven bed: T, Tx, Ty, h with batch s.e. (ten batches), S and D per unit width."""
-    sim = Simulation(bed_config(int(round(N * WIDTH)), WIDTH, e, U0, A, tc=1e-5, T_init=3.0 * U0 * U0,
-                                waveform=waveform, seed=seed))
-    sim.run(until=200.0, sync=False)
+    sim = relaxed_bed(int(round(N * WIDTH)), WIDTH, e, U0, waveform, seed, amplitude=A)
     t0, acc0 = sim.time, sim.accumulators()
     rows, profile = [], np.zeros((3, PROFILE_EDGES.size - 1))
     for k in range(1, int(round(duration / 0.1)) + 1):

@@ -27,11 +27,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "validation"))
-from bed_helpers import bed_config  # noqa: E402
+from bed_helpers import relaxed_bed  # noqa: E402
 
 from vibrobed.analysis.exchange import record_pair_collisions  # noqa: E402
 from vibrobed.analysis.floor_streams import record_floor_approaches  # noqa: E402
-from vibrobed.simulation import Simulation  # noqa: E402
 
 FIG2_E = 0.9055035818640249
 BEDS = {"fig2": (300, FIG2_E, 1.0, "symmetric-sawtooth"), "central sym U0=0.92": (320, 0.95, 0.92, "symmetric-sawtooth"),
@@ -43,8 +42,7 @@ FLIGHT_NODES = np.linspace(0.0, 1.0, 41)
 
 def measure(bed, duration, seed):
     n, e, U0, wave = BEDS[bed]
-    sim = Simulation(bed_config(n, WIDTH, e, U0, 0.01, tc=1e-5, T_init=3.0 * U0 * U0, waveform=wave, seed=seed))
-    sim.run(until=200.0, sync=False)
+    sim = relaxed_bed(n, WIDTH, e, U0, wave, seed)
     approaches = record_floor_approaches(sim, duration)
     pairs = record_pair_collisions(sim, duration)
     Z, V, t = [], [], sim.time

@@ -25,10 +25,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "validation"))
-from bed_helpers import bed_config  # noqa: E402
+from bed_helpers import relaxed_bed  # noqa: E402
 
 from vibrobed.analysis.exchange import record_pair_collisions  # noqa: E402
-from vibrobed.simulation import Simulation  # noqa: E402
 
 FIG2_E = 0.9055035818640249
 BEDS = {"fig2": (300, FIG2_E, 1.0, "symmetric-sawtooth"), "central sym U0=0.651": (320, 0.95, 0.651, "symmetric-sawtooth"),
@@ -40,8 +39,7 @@ DRAWS = 60  # draws per recorded collision
 
 def simulate(bed, duration, seed):
     n, e, U0, wave = BEDS[bed]
-    sim = Simulation(bed_config(n, 100.0, e, U0, 0.01, tc=1e-5, T_init=U0 * U0 * 3.0, waveform=wave, seed=seed))
-    sim.run(until=200.0, sync=False)
+    sim = relaxed_bed(n, 100.0, e, U0, wave, seed)
     rec = record_pair_collisions(sim, duration)
     Z, V, t = [], [], sim.time
     for k in range(1, int(duration / 0.05) + 1):

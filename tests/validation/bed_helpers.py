@@ -41,6 +41,15 @@ def bed_config(n_disks, width, e, U0, amplitude, *, g=1.0, e_wall=1.0, tc=0.0, T
     }
 
 
+def relaxed_bed(n_disks, width, e, U0, waveform, seed, *, amplitude=0.01, relax=200.0) -> Simulation:
+    """The docs scripts' bed (docs/scripts/*.py): TC-model threshold 1e-5, started at T = 3 U0^2 and run
+    `relax` time units (not synchronised: the event-by-event recorders go on from the last event)."""
+    sim = Simulation(bed_config(n_disks, width, e, U0, amplitude, tc=1e-5, T_init=3.0 * U0 * U0,
+                                waveform=waveform, seed=seed))
+    sim.run(until=relax, sync=False)
+    return sim
+
+
 def dense_theory_at_temperature(N, T, closure="paper", g=1.0):
     """The dense theory's state (hydrostatic profile with the closure's EOS) at temperature T.
 
